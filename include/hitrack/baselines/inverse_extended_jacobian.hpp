@@ -1,0 +1,42 @@
+#pragma once
+// The task-space decomposition of the controller of [13] (Dietrich and Ott,
+// "Hierarchical impedance-based tracking control of kinematically redundant
+// robots", IEEE T-RO 36(1), 2020), as the paper describes it in Section IV-B:
+// the extended Jacobian J̄ is square (m = n) and inverted, T = J J̄⁻¹, with no
+// thresholding. It is the baseline the paper's Fig. 4 (b) compares against.
+//
+// J̄ is built by the same recursion (5)–(6) without truncation (ε = 0), which is
+// exact wherever J̄ is invertible; then J̄⁺ := J̄⁻¹ (LU), Π = E, and
+// d(J̄⁻¹) = −J̄⁻¹ d(J̄) J̄⁻¹. At a singular configuration the inverse does not
+// exist: compute() returns false once the reciprocal condition number of J̄
+// falls below `singular_tolerance`.
+
+#include <Eigen/LU>
+
+#include "hitrack/hierarchy.hpp"
+
+namespace hitrack {
+
+class InverseExtendedJacobian final : public TaskSpaceDecomposition {
+ public:
+  /// Throws std::invalid_argument unless the total task dimension equals dof.
+  InverseExtendedJacobian(int dof, StackLayout layout, double singular_tolerance = 1e-6);
+
+  bool compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
+               const Eigen::Ref<const Eigen::MatrixXd>& Mdot,
+               const Eigen::Ref<const Eigen::MatrixXd>& J,
+               const Eigen::Ref<const Eigen::MatrixXd>& Jdot) override;
+
+  /// Reciprocal condition number estimate of J̄ at the last compute().
+  double rcond() const { return rcond_; }
+  double singular_tolerance() const { return singular_tolerance_; }
+
+ private:
+  Hierarchy exact_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  double singular_tolerance_;
+  double rcond_ = 0.0;
+  Eigen::MatrixXd nn_;
+};
+
+}  // namespace hitrack

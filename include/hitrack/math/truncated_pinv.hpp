@@ -1,0 +1,60 @@
+#pragma once
+// Truncated Moore–Penrose inverse B⁺_ε and its exact time derivative.
+//
+// B = U Σ Vᵀ (full SVD: U m×m, V n×n). Singular values σ_i ≤ ε are treated as
+// zero (footnote 7 of the paper uses ε = 0.05), the retained set is
+// 𝓡 = {i : σ_i > ε}, the discarded one 𝓓, and
+//   B⁺_ε = V_𝓡 Σ_𝓡⁻¹ U_𝓡ᵀ.
+//
+// Derivative at fixed retained rank, with G = Uᵀ Ḃ V (entries outside m×n are 0):
+//   d(B⁺_ε) = − V_𝓡 Σ_𝓡⁻¹ G_𝓡𝓡 Σ_𝓡⁻¹ U_𝓡ᵀ
+//             + Σ_{i∈𝓡} Σ_{j∈𝓓, j<m} v_i u_jᵀ (σ_i G_ji + σ_j G_ij) / ((σ_i² − σ_j²) σ_i)
+//             + Σ_{i∈𝓡} Σ_{j∈𝓓, j<n} v_j u_iᵀ (σ_j G_ji + σ_i G_ij) / ((σ_i² − σ_j²) σ_i)
+// No difference of two retained singular values appears, so repeated retained
+// values (e.g. a joint task, B = E) are harmless; the only ill-conditioning is
+// at σ ≈ ε, where the truncated inverse itself jumps.
+//
+// The object is a workspace for one shape m×n: construct once, then compute()
+// and derivative() allocate nothing.
+
+#include <Eigen/Core>
+#include <Eigen/SVD>
+
+namespace hitrack {
+
+class TruncatedPinv {
+ public:
+  TruncatedPinv(int rows, int cols);
+
+  int rows() const { return rows_; }
+  int cols() const { return cols_; }
+
+  /// Decomposes B (rows×cols) and writes B⁺_ε (cols×rows). Returns the retained
+  /// rank |𝓡|. ε ≥ 0; ε = 0 keeps every nonzero singular value.
+  int compute(const Eigen::Ref<const Eigen::MatrixXd>& B, double epsilon,
+              Eigen::Ref<Eigen::MatrixXd> pinv);
+
+  /// d(B⁺_ε) for the last compute(), given Ḃ (rows×cols); writes cols×rows.
+  void derivative(const Eigen::Ref<const Eigen::MatrixXd>& Bdot, Eigen::Ref<Eigen::MatrixXd> out);
+
+  /// Retained rank of the last compute().
+  int rank() const { return rank_; }
+  /// Singular values of the last compute(), descending, size min(rows, cols).
+  const Eigen::VectorXd& singular_values() const { return sigma_; }
+  /// Smallest retained singular value (+inf if none retained).
+  double smallest_retained() const;
+  /// Largest discarded singular value (0 if none discarded or min(m,n) < 1).
+  double largest_discarded() const;
+  /// U (rows×rows) and V (cols×cols) of the last compute().
+  const Eigen::MatrixXd& U() const { return svd_.matrixU(); }
+  const Eigen::MatrixXd& V() const { return svd_.matrixV(); }
+
+ private:
+  int rows_, cols_, rank_ = 0;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd_;
+  Eigen::VectorXd sigma_;
+  Eigen::MatrixXd G_;  // rows×cols
+  Eigen::MatrixXd W_;  // cols×rows scratch
+};
+
+}  // namespace hitrack

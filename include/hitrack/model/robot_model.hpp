@@ -1,0 +1,135 @@
+#pragma once
+// The robot model seen by the controller: joint-space dynamics (3) and the
+// kinematics of frames attached to the links.
+//
+//   M(q) q̈ + C(q, q̇) q̇ + g(q) = τ                                        (3)
+//
+// with C chosen so that Ṁ = C + Cᵀ (the passivity property the paper relies on,
+// also the identity from which the hierarchy obtains Ṁ without differencing).
+//
+// A backend (closed-form planar arm, KDL from URDF, native spatial algebra, ...)
+// derives from RobotModel, registers its own "native" frames (typically one per
+// link) in its constructor and fills the buffers in compute(). Frames fixed on a
+// native frame with a constant offset ("ee" beyond a flange, a point on a link)
+// are handled here, once, for every backend.
+//
+// Description/workspace: everything is sized at construction; update() performs
+// no heap allocation and never throws.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace hitrack {
+
+using Matrix6Xd = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+
+/// Kinematics of one frame at the current (q, q̇), world coordinates.
+struct FrameKinematics {
+  /// world ← frame.
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  /// 6×n: rows 0–2 map q̇ to the linear velocity of the frame origin, rows 3–5
+  /// to the angular velocity of the frame, both in world coordinates.
+  Matrix6Xd jacobian;
+  /// 6×n: the time derivative of `jacobian` along the current motion, so that
+  /// the frame's spatial acceleration is jacobian·q̈ + jacobian_dot·q̇.
+  Matrix6Xd jacobian_dot;
+};
+
+class RobotModel {
+ public:
+  virtual ~RobotModel();
+
+  /// Number of joints n (the size of q).
+  int dof() const { return dof_; }
+  /// Short backend name, e.g. "planar", "kdl", "native".
+  virtual std::string backend() const = 0;
+  /// Deep copy with its own workspace (frame table and requests included).
+  virtual std::unique_ptr<RobotModel> clone() const = 0;
+
+  // ------------------------------------------------------------ joints
+  const std::vector<std::string>& joint_names() const { return joint_names_; }
+  /// Joint position limits (−inf/+inf where none), size n.
+  const Eigen::VectorXd& position_lower() const { return position_lower_; }
+  const Eigen::VectorXd& position_upper() const { return position_upper_; }
+  /// Joint torque limits (+inf where none), size n.
+  const Eigen::VectorXd& effort_limit() const { return effort_limit_; }
+
+  // ------------------------------------------------------------ frames (setup)
+  int frame_count() const { return static_cast<int>(frames_.size()); }
+  const std::string& frame_name(int index) const { return frames_.at(index).name; }
+  /// Index of a frame by name; throws std::invalid_argument naming the known frames.
+  int find_frame(const std::string& name) const;
+  bool has_frame(const std::string& name) const;
+  /// Adds a frame rigidly attached to `parent` with `offset` (parent ← new).
+  /// Throws std::invalid_argument if the name exists or the parent does not.
+  int add_frame(const std::string& name, const std::string& parent,
+                const Eigen::Isometry3d& offset);
+  /// Asks update() to compute this frame (and what it hangs on). Setup only.
+  void request_frame(int index);
+  bool frame_requested(int index) const { return frames_.at(index).requested; }
+
+  // ------------------------------------------------------------ evaluation (real time)
+  /// Evaluates M, C, g and every requested frame at (q, q̇). No allocation, no
+  /// throw. Non-finite input gives non-finite output; callers check the input.
+  void update(const Eigen::Ref<const Eigen::VectorXd>& q,
+              const Eigen::Ref<const Eigen::VectorXd>& qd);
+
+  /// M(q), n×n, symmetric positive definite.
+  const Eigen::MatrixXd& inertia() const { return inertia_; }
+  /// C(q, q̇), n×n, with Ṁ = C + Cᵀ.
+  const Eigen::MatrixXd& coriolis() const { return coriolis_; }
+  /// g(q), size n.
+  const Eigen::VectorXd& gravity() const { return gravity_; }
+  /// A requested frame's kinematics after update().
+  const FrameKinematics& frame(int index) const { return frames_[index].kinematics; }
+  /// The (q, q̇) of the last update.
+  const Eigen::VectorXd& q() const { return q_; }
+  const Eigen::VectorXd& qd() const { return qd_; }
+
+ protected:
+  explicit RobotModel(int dof);
+  RobotModel(const RobotModel&) = default;
+  RobotModel& operator=(const RobotModel&) = delete;
+
+  /// Backends call this in their constructor for each frame they compute
+  /// themselves; returns its index.
+  int add_native_frame(const std::string& name);
+  /// Backends set joint names and limits in their constructor (sizes n).
+  void set_joints(std::vector<std::string> names, Eigen::VectorXd lower,
+                  Eigen::VectorXd upper, Eigen::VectorXd effort);
+
+  /// Fill inertia_, coriolis_, gravity_ at (q, q̇).
+  virtual void compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const Eigen::Ref<const Eigen::VectorXd>& qd) = 0;
+  /// Fill `out` for native frame `native_index` (the index returned by
+  /// add_native_frame) at the (q, q̇) of the current update.
+  virtual void compute_native_frame(int native_index, FrameKinematics& out) = 0;
+
+  Eigen::MatrixXd inertia_;
+  Eigen::MatrixXd coriolis_;
+  Eigen::VectorXd gravity_;
+
+ private:
+  struct Frame {
+    std::string name;
+    int parent = -1;        // -1: native frame
+    int native_index = -1;  // for native frames
+    Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
+    bool requested = false;
+    FrameKinematics kinematics;
+  };
+  void derive_frame(const Frame& parent, const Eigen::Isometry3d& offset,
+                    FrameKinematics& out) const;
+
+  int dof_;
+  std::vector<std::string> joint_names_;
+  Eigen::VectorXd position_lower_, position_upper_, effort_limit_;
+  std::vector<Frame> frames_;  // parents always precede children
+  Eigen::VectorXd q_, qd_;
+};
+
+}  // namespace hitrack

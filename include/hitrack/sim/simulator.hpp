@@ -1,0 +1,53 @@
+#pragma once
+// Closed-loop simulation: at t_k = k·dt the controller computes τ from the
+// plant's state, the plant advances by dt. The run stops early, and says why,
+// when the controller reports a non-usable status (e.g. [13] at a singularity),
+// when the state or torque stops being finite or exceeds a bound (divergence
+// guard), or when the wall-clock budget is used up.
+
+#include <functional>
+#include <limits>
+#include <optional>
+#include <string>
+
+#include "hitrack/controller.hpp"
+#include "hitrack/sim/plant.hpp"
+
+namespace hitrack {
+
+struct SimulationSettings {
+  double dt = 1e-3;
+  double duration = 1.0;
+  /// Divergence guard: |τ_j| or |q̇_j| above these stops the run.
+  double max_abs_tau = 1e6;
+  double max_abs_qd = 1e3;
+  /// Wall-clock budget in seconds (the run stops, incomplete, past it).
+  double max_wall_seconds = 600.0;
+};
+
+struct SimulationResult {
+  bool completed = false;
+  /// Time of the step at which the run stopped early (nullopt if completed).
+  std::optional<double> stopped_at;
+  /// Why it stopped early: "singular", "non_finite_input", "non_finite_output",
+  /// "torque_bound", "velocity_bound", "non_finite_state", "wall_clock"; empty if completed.
+  std::string stop_reason;
+  /// True for stops that mean the closed loop failed (all but "wall_clock").
+  bool diverged = false;
+  long steps = 0;
+  double max_abs_tau = 0.0;
+};
+
+/// Called after every control step with the time, the state it was computed
+/// from and the controller (its diagnostics() hold τ, errors, ranks).
+using StepObserver = std::function<void(double t, const Eigen::VectorXd& q,
+                                        const Eigen::VectorXd& qd, const TrackingController&)>;
+/// Called about once per wall-clock second with the fraction done.
+using ProgressCallback = std::function<void(double fraction)>;
+
+/// The plant must already be reset to the initial state.
+SimulationResult simulate(TrackingController& controller, Plant& plant,
+                          const SimulationSettings& settings, const StepObserver& observer = {},
+                          const ProgressCallback& progress = {});
+
+}  // namespace hitrack

@@ -1,0 +1,127 @@
+#include "hitrack/model/robot_model.hpp"
+
+#include <limits>
+#include <stdexcept>
+
+namespace hitrack {
+
+namespace {
+// [a]× b = a × b.
+Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d s;
+  s << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+  return s;
+}
+}  // namespace
+
+RobotModel::RobotModel(int dof)
+    : inertia_(Eigen::MatrixXd::Identity(dof, dof)),
+      coriolis_(Eigen::MatrixXd::Zero(dof, dof)),
+      gravity_(Eigen::VectorXd::Zero(dof)),
+      dof_(dof),
+      position_lower_(Eigen::VectorXd::Constant(dof, -std::numeric_limits<double>::infinity())),
+      position_upper_(Eigen::VectorXd::Constant(dof, std::numeric_limits<double>::infinity())),
+      effort_limit_(Eigen::VectorXd::Constant(dof, std::numeric_limits<double>::infinity())),
+      q_(Eigen::VectorXd::Zero(dof)),
+      qd_(Eigen::VectorXd::Zero(dof)) {
+  if (dof < 1) throw std::invalid_argument("RobotModel: the number of joints must be >= 1");
+  for (int i = 0; i < dof; ++i) joint_names_.push_back("joint" + std::to_string(i + 1));
+}
+
+RobotModel::~RobotModel() = default;
+
+void RobotModel::set_joints(std::vector<std::string> names, Eigen::VectorXd lower,
+                            Eigen::VectorXd upper, Eigen::VectorXd effort) {
+  if (static_cast<int>(names.size()) != dof_ || lower.size() != dof_ || upper.size() != dof_ ||
+      effort.size() != dof_)
+    throw std::invalid_argument("RobotModel::set_joints: expected " + std::to_string(dof_) +
+                                " names and limits");
+  joint_names_ = std::move(names);
+  position_lower_ = std::move(lower);
+  position_upper_ = std::move(upper);
+  effort_limit_ = std::move(effort);
+}
+
+int RobotModel::add_native_frame(const std::string& name) {
+  if (has_frame(name)) throw std::invalid_argument("RobotModel: duplicate frame '" + name + "'");
+  Frame f;
+  f.name = name;
+  f.native_index = 0;
+  for (const Frame& g : frames_)
+    if (g.parent < 0) ++f.native_index;
+  f.kinematics.jacobian = Matrix6Xd::Zero(6, dof_);
+  f.kinematics.jacobian_dot = Matrix6Xd::Zero(6, dof_);
+  frames_.push_back(std::move(f));
+  return frames_.back().native_index;
+}
+
+bool RobotModel::has_frame(const std::string& name) const {
+  for (const Frame& f : frames_)
+    if (f.name == name) return true;
+  return false;
+}
+
+int RobotModel::find_frame(const std::string& name) const {
+  for (int i = 0; i < frame_count(); ++i)
+    if (frames_[i].name == name) return i;
+  std::string known;
+  for (const Frame& f : frames_) known += (known.empty() ? "" : ", ") + f.name;
+  throw std::invalid_argument("unknown frame '" + name + "' (the model has: " + known + ")");
+}
+
+int RobotModel::add_frame(const std::string& name, const std::string& parent,
+                          const Eigen::Isometry3d& offset) {
+  if (has_frame(name)) throw std::invalid_argument("RobotModel: duplicate frame '" + name + "'");
+  const int p = find_frame(parent);
+  Frame f;
+  f.name = name;
+  f.parent = p;
+  f.offset = offset;
+  f.kinematics.jacobian = Matrix6Xd::Zero(6, dof_);
+  f.kinematics.jacobian_dot = Matrix6Xd::Zero(6, dof_);
+  frames_.push_back(std::move(f));
+  return frame_count() - 1;
+}
+
+void RobotModel::request_frame(int index) {
+  Frame& f = frames_.at(index);
+  f.requested = true;
+  if (f.parent >= 0) request_frame(f.parent);
+}
+
+void RobotModel::update(const Eigen::Ref<const Eigen::VectorXd>& q,
+                        const Eigen::Ref<const Eigen::VectorXd>& qd) {
+  q_ = q;
+  qd_ = qd;
+  compute_dynamics(q, qd);
+  // parents precede children in frames_, so one pass suffices
+  for (Frame& f : frames_) {
+    if (!f.requested) continue;
+    if (f.parent < 0)
+      compute_native_frame(f.native_index, f.kinematics);
+    else
+      derive_frame(frames_[f.parent], f.offset, f.kinematics);
+  }
+}
+
+// A frame fixed on its parent: r = R_P t is the world-frame lever arm, so
+// v = v_P + ω × r  ⇒  J_v = J_vP − [r]× J_ω, and with ṙ = ω × r,
+// J̇_v = J̇_vP − [r]× J̇_ω − [ṙ]× J_ω; the angular rows are the parent's.
+void RobotModel::derive_frame(const Frame& parent, const Eigen::Isometry3d& offset,
+                              FrameKinematics& out) const {
+  const FrameKinematics& p = parent.kinematics;
+  out.pose = p.pose * offset;
+  const Eigen::Vector3d r = p.pose.linear() * offset.translation();
+  const Eigen::Vector3d omega = p.jacobian.bottomRows<3>() * qd_;
+  const Eigen::Matrix3d rx = skew(r);
+  const Eigen::Matrix3d rdx = skew(omega.cross(r));
+  out.jacobian.topRows<3>().noalias() = p.jacobian.topRows<3>();
+  out.jacobian.topRows<3>().noalias() -= rx * p.jacobian.bottomRows<3>();
+  out.jacobian.bottomRows<3>() = p.jacobian.bottomRows<3>();
+  out.jacobian_dot.topRows<3>().noalias() = p.jacobian_dot.topRows<3>();
+  out.jacobian_dot.topRows<3>().noalias() -= rx * p.jacobian_dot.bottomRows<3>();
+  out.jacobian_dot.topRows<3>().noalias() -= rdx * p.jacobian.bottomRows<3>();
+  out.jacobian_dot.bottomRows<3>() = p.jacobian_dot.bottomRows<3>();
+}
+
+}  // namespace hitrack

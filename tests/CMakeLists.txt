@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Every tests/test_*.cpp is its own executable (so that, e.g., the allocation
+# test can replace the global operator new without affecting the others).
+file(GLOB HITRACK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${HITRACK_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE hitrack GTest::gtest GTest::gtest_main
+                        yaml-cpp nlohmann_json::nlohmann_json mujoco::mujoco
+                        ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
+  target_include_directories(${name} SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    HITRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    HITRACK_CLI="$<TARGET_FILE:hitrack_cli>")
+  add_dependencies(${name} hitrack_cli)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+# The installed package is usable from an outside project (find_package(hitrack)).
+add_test(NAME package_find_package
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_package.cmake)
+set_tests_properties(package_find_package PROPERTIES TIMEOUT 600)
