@@ -5,7 +5,7 @@ packages=(
   build-essential cmake pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libmujoco-dev liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev
+  libmujoco-dev libqhull-dev liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev
   python3 python3-matplotlib python3-numpy
 )
 missing=()

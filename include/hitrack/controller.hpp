@@ -127,7 +127,8 @@ class TrackingController {
   Eigen::MatrixXd Lambda_, Gamma_, Gamma_d_;        // m×m
   Eigen::MatrixXd K_, Kdot_, D_, mm_, mm2_;         // m×m
   Eigen::MatrixXd nm_;                              // n×m
-  Eigen::VectorXd w_, wdot_, vd_, vd_dot_, vr_dot_, xtilde_dot_, f_, mv_, mv2_;  // m
+  Eigen::MatrixXd nn_;                              // n×n (Ṁ)
+  Eigen::VectorXd w_, wdot_, vd_, vd_dot_, vr_dot_, xtilde_dot_, f_, mv_;  // m
   Eigen::VectorXd tau_last_;                        // n
 };
 

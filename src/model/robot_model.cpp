@@ -3,16 +3,10 @@
 #include <limits>
 #include <stdexcept>
 
+#include "hitrack/math/skew.hpp"
+
 namespace hitrack {
 
-namespace {
-// [a]× b = a × b.
-Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
-  Eigen::Matrix3d s;
-  s << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
-  return s;
-}
-}  // namespace
 
 RobotModel::RobotModel(int dof)
     : inertia_(Eigen::MatrixXd::Identity(dof, dof)),

@@ -1,0 +1,60 @@
+#include "hitrack/baselines/inverse_extended_jacobian.hpp"
+
+#include <stdexcept>
+
+namespace hitrack {
+
+namespace {
+StackLayout square_layout(int dof, StackLayout layout) {
+  if (layout.total != dof)
+    throw std::invalid_argument(
+        "the controller of Dietrich and Ott (2020) needs a square extended Jacobian: total task "
+        "dimension m = " +
+        std::to_string(layout.total) + " must equal the number of joints n = " +
+        std::to_string(dof));
+  return layout;
+}
+}  // namespace
+
+InverseExtendedJacobian::InverseExtendedJacobian(int dof, StackLayout layout,
+                                                 double singular_tolerance)
+    : TaskSpaceDecomposition(dof, square_layout(dof, layout)),
+      exact_(dof, layout, 0.0),
+      lu_(dof),
+      singular_tolerance_(singular_tolerance),
+      nn_(Eigen::MatrixXd::Zero(dof, dof)) {
+  if (!(singular_tolerance >= 0.0))
+    throw std::invalid_argument("singular_tolerance must be >= 0");
+}
+
+bool InverseExtendedJacobian::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
+                                      const Eigen::Ref<const Eigen::MatrixXd>& Mdot,
+                                      const Eigen::Ref<const Eigen::MatrixXd>& J,
+                                      const Eigen::Ref<const Eigen::MatrixXd>& Jdot) {
+  if (!exact_.compute(M, Mdot, J, Jdot)) return false;
+  StackDecomposition& out = result_;
+  const StackDecomposition& ex = exact_.result();
+  out.jbar = ex.jbar;
+  out.jbar_dot = ex.jbar_dot;
+  out.ranks = ex.ranks;
+  out.smallest_retained = ex.smallest_retained;
+  out.largest_discarded = ex.largest_discarded;
+  lu_.compute(out.jbar);
+  rcond_ = lu_.rcond();
+  if (!(rcond_ >= singular_tolerance_)) return false;
+  out.total_rank = dof_;
+  // J̄⁻¹ and d(J̄⁻¹) = −J̄⁻¹ d(J̄) J̄⁻¹
+  nn_.setIdentity();
+  out.jbar_pinv.noalias() = lu_.solve(nn_);
+  nn_.noalias() = out.jbar_dot * out.jbar_pinv;
+  out.jbar_pinv_dot.noalias() = -out.jbar_pinv * nn_;
+  // T = J J̄⁻¹, Π = E
+  out.T.noalias() = J * out.jbar_pinv;
+  out.T_dot.noalias() = Jdot * out.jbar_pinv;
+  out.T_dot.noalias() += J * out.jbar_pinv_dot;
+  out.Pi.setIdentity();
+  out.Pi_dot.setZero();
+  return true;
+}
+
+}  // namespace hitrack
