@@ -1,0 +1,57 @@
+#pragma once
+// The files of one run: DIR/log.csv (one row per recorded step) and
+// DIR/summary.json (the outcome). docs/scenarios.md lists every column and field.
+//
+// log.csv columns, with n joints and task i of dimension m_i (1-based names):
+//   t, q1…qn, qd1…qdn, tau1…taun,
+//   per task: taskI.x1…taskI.xm, taskI.xd1…taskI.xdm, taskI.error (‖x̃_i‖), taskI.rank,
+//   s_norm, status (ok, degraded, singular, …), finite (1 if every number in the row is finite)
+// A non-finite number is written as nan/inf and its row has finite = 0.
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "hitrack/io/scenario.hpp"
+#include "hitrack/io/scenario_run.hpp"
+
+namespace hitrack {
+
+class RunRecorder {
+ public:
+  /// Creates DIR/log.csv (DIR must exist) and writes its header. Every
+  /// `log_every`-th step is written, and always the last one. Throws
+  /// std::runtime_error if the file cannot be written.
+  RunRecorder(const std::filesystem::path& directory, const Scenario& scenario, int log_every = 1);
+  ~RunRecorder();
+  RunRecorder(const RunRecorder&) = delete;
+  RunRecorder& operator=(const RunRecorder&) = delete;
+
+  void record(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+              const TrackingController& controller);
+  /// A StepObserver that calls record() (the recorder must outlive the run).
+  StepObserver observer();
+
+  /// Writes a skipped last step, closes the log and writes DIR/summary.json.
+  void finish(const Scenario& scenario, const RunOutcome& outcome);
+
+  const std::vector<std::string>& columns() const { return columns_; }
+  long rows_written() const { return rows_written_; }
+
+ private:
+  void write_pending();
+
+  std::filesystem::path directory_;
+  std::FILE* log_ = nullptr;
+  std::vector<std::string> columns_;
+  int log_every_;
+  long steps_seen_ = 0, rows_written_ = 0;
+  std::string pending_;  // the formatted row of the last step
+  bool pending_written_ = true;
+};
+
+/// summary.json's text for a finished run.
+std::string summary_json(const Scenario& scenario, const RunOutcome& outcome);
+
+}  // namespace hitrack

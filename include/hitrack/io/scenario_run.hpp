@@ -1,0 +1,79 @@
+#pragma once
+// Running a loaded Scenario without the command-line tool: builds a fresh
+// controller and plant, simulates, and condenses the run into per-task
+// statistics of the error norms ‖x̃_i‖, the ranks of J̄_i and the singular
+// values closest to the SVD threshold.
+//
+//   hitrack::Scenario s = hitrack::load_scenario("scenarios/fig4d.yaml");
+//   hitrack::RunOutcome out = hitrack::run_scenario(s);
+//   out.simulation.completed, out.tasks[0].final_error, ...
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "hitrack/io/scenario.hpp"
+#include "hitrack/sim/simulator.hpp"
+
+namespace hitrack {
+
+struct TaskStatistics {
+  std::string name, type;
+  int dim = 0;
+  /// ‖x̃_i‖ at the last step, and its maximum over the run (NaN if never finite).
+  double final_error = std::numeric_limits<double>::quiet_NaN();
+  double max_error = std::numeric_limits<double>::quiet_NaN();
+  /// How often rank(J̄_i) changed from one step to the next; its minimum and last value.
+  int rank_changes = 0;
+  int min_rank = 0;
+  int final_rank = 0;
+  /// Over the run, the singular value of J̄_i R⁻¹ (smallest retained or largest
+  /// discarded) that came closest to the threshold ε (NaN if none was seen).
+  double closest_singular_value_to_threshold = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// Accumulates TaskStatistics from the controller's diagnostics, step by step.
+class TaskStatisticsTracker {
+ public:
+  /// `threshold` is the ε the decomposition truncates at (0 for the [13] baseline).
+  TaskStatisticsTracker(const TrackingController& controller, double threshold);
+  void observe(const TrackingController& controller);
+  const std::vector<TaskStatistics>& statistics() const { return stats_; }
+
+ private:
+  double threshold_;
+  std::vector<TaskStatistics> stats_;
+  std::vector<double> closest_distance_;
+  long observed_ = 0;
+};
+
+struct RunOptions {
+  /// Replaces the scenario's controller name if non-empty.
+  std::string controller;
+  /// Called after every step (in addition to the statistics).
+  StepObserver observer;
+  /// Called about once per wall-clock second with the fraction done.
+  ProgressCallback progress;
+};
+
+struct RunOutcome {
+  std::string scenario, controller, law, plant, integrator;
+  /// The ε the decomposition truncated at (0 for the [13] baseline).
+  double svd_threshold = 0.0;
+  SimulationResult simulation;
+  /// In stack order.
+  std::vector<TaskStatistics> tasks;
+  /// The scenario's and the controller's setup remarks.
+  std::vector<std::string> warnings;
+  double wall_seconds = 0.0;
+};
+
+/// The truncation threshold a controller's decomposition uses (ε for the
+/// proposed hierarchy, 0 for the [13] baseline).
+double decomposition_threshold(const TrackingController& controller);
+
+/// Runs the scenario. Throws ScenarioError if the controller or plant cannot
+/// be built (e.g. an override of the controller that does not fit the stack).
+RunOutcome run_scenario(const Scenario& scenario, const RunOptions& options = {});
+
+}  // namespace hitrack

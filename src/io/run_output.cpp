@@ -1,0 +1,46 @@
+#include "hitrack/io/run_output.hpp"
+
+#include "hitrack/io/plot_runner.hpp"
+#include "hitrack/io/run_recorder.hpp"
+#include "hitrack/io/staged_directory.hpp"
+
+namespace hitrack {
+
+RunOutputResult run_to_directory(const Scenario& scenario, const std::filesystem::path& directory,
+                                 const RunOutputOptions& options) {
+  // everything that can be rejected is rejected before a folder exists
+  make_controller(scenario, options.run.controller);
+  StagedDirectory::check_replaceable(directory, "summary.json");
+
+  StagedDirectory staged(directory, "summary.json");
+  RunOutputResult result;
+  RunRecorder recorder(staged.staging(), scenario, options.log_every);
+  RunOptions run = options.run;
+  const StepObserver user = options.run.observer;
+  run.observer = [&recorder, &user](double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                    const TrackingController& c) {
+    recorder.record(t, q, qd, c);
+    if (user) user(t, q, qd, c);
+  };
+  result.outcome = run_scenario(scenario, run);
+  recorder.finish(scenario, result.outcome);
+
+  if (!options.plot_script.empty()) {
+    std::string python = options.python;
+    if (python.empty()) {
+      if (auto found = find_matplotlib_python(&result.plot_problem)) python = *found;
+    }
+    if (!python.empty()) {
+      const ProcessResult r = run_plot_script(python, options.plot_script, staged.staging());
+      result.plots_written = r.exit_code == 0;
+      if (!result.plots_written)
+        result.plot_problem = "the plot script failed (" + python + " " + options.plot_script +
+                              ", exit code " + std::to_string(r.exit_code) + "):\n" + r.output;
+    }
+  }
+  staged.commit();
+  result.directory = staged.target();
+  return result;
+}
+
+}  // namespace hitrack

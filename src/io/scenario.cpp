@@ -1,0 +1,538 @@
+#include "hitrack/io/scenario.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <Eigen/Cholesky>
+
+#include "hitrack/reference/reference.hpp"
+#include "hitrack/reference/task_mapped_reference.hpp"
+#include "hitrack/sim/model_plant.hpp"
+#include "task_registry.hpp"
+#include "yaml_value.hpp"
+
+namespace hitrack {
+
+namespace fs = std::filesystem;
+using detail::quoted_list;
+using detail::YamlValue;
+
+ScenarioError::ScenarioError(std::string file, std::string key_path, std::string message)
+    : std::runtime_error(file + ": " + (key_path.empty() ? std::string() : key_path + ": ") +
+                         message),
+      file_(std::move(file)),
+      key_path_(std::move(key_path)),
+      message_(std::move(message)) {}
+
+const char* to_string(PlantKind plant) {
+  switch (plant) {
+    case PlantKind::Model:
+      return "model";
+    case PlantKind::Mujoco:
+      return "mujoco";
+  }
+  return "unknown";
+}
+
+int Scenario::task_dimension() const {
+  int m = 0;
+  for (const StackEntry& e : stack) m += e.task->dim();
+  return m;
+}
+
+const std::vector<std::string>& controller_names() {
+  static const std::vector<std::string> names{"hierarchical", "dietrich_ott"};
+  return names;
+}
+
+namespace {
+
+// ------------------------------------------------------------------ robot
+
+PlanarLink read_planar_link(const YamlValue& v) {
+  v.require_map("a link (a map with length, mass, com, inertia)");
+  v.allow_keys({"length", "mass", "com", "inertia"});
+  PlanarLink link;
+  link.length = v.get("length").positive_number();
+  link.mass = v.get("mass").positive_number();
+  // the centre of mass: a distance along the link, or (along, across)
+  const YamlValue com = v.get("com");
+  if (com.is_sequence()) {
+    const Eigen::VectorXd c = com.vector(2);
+    link.com_x = c[0];
+    link.com_y = c[1];
+  } else {
+    link.com_x = com.number();
+    link.com_y = 0.0;
+  }
+  const YamlValue inertia = v.get("inertia");
+  link.inertia_zz = inertia.number();
+  if (link.inertia_zz < 0) inertia.fail("expected an inertia >= 0, got " + inertia.describe());
+  return link;
+}
+
+void read_robot(const YamlValue& v, const fs::path& base_directory, Scenario& s) {
+  v.require_map("a robot (a map with 'planar' or 'urdf')");
+  const std::string kind = v.one_of({"planar", "urdf"});
+  if (kind == "planar") {
+    v.allow_keys({"planar"});
+    const YamlValue p = v.get("planar");
+    p.require_map("a planar arm (a map with links and gravity)");
+    p.allow_keys({"links", "gravity"});
+    const YamlValue links = p.get("links");
+    links.require_sequence(-1, "a list of links");
+    if (links.size() < 1) links.fail("expected at least one link, got an empty list");
+    PlanarArmParameters parameters;
+    for (int i = 0; i < links.size(); ++i)
+      parameters.links.push_back(read_planar_link(links.element(i)));
+    if (auto g = p.find("gravity")) {
+      parameters.gravity = g->number();
+      if (parameters.gravity < 0)
+        g->fail("expected the gravity magnitude (>= 0, acting along -y), got " + g->describe());
+    }
+    try {
+      s.model = std::make_shared<PlanarArm>(parameters);
+    } catch (const std::invalid_argument& e) {
+      p.fail(e.what());
+    }
+    s.robot.kind = RobotDescription::Kind::Planar;
+    s.robot.planar = parameters;
+    return;
+  }
+  v.allow_keys({"urdf", "base", "tip", "gravity"});
+  const YamlValue urdf = v.get("urdf");
+  fs::path path = urdf.text();
+  if (path.is_relative()) path = base_directory / path;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    urdf.fail("expected a URDF file, but '" + path.string() + "' does not exist");
+  s.robot.kind = RobotDescription::Kind::Urdf;
+  s.robot.urdf_path = fs::weakly_canonical(path, ec).string();
+  s.robot.base = v.get("base").text();
+  s.robot.tip = v.get("tip").text();
+  if (auto g = v.find("gravity")) s.robot.gravity = g->vector(3);
+  v.fail("URDF robots are not available yet in this build (use 'planar')");
+}
+
+// ------------------------------------------------------------------ trajectories
+
+std::shared_ptr<WaypointTrajectory> read_waypoints(const YamlValue& v, int dim,
+                                                   const std::string& dim_meaning) {
+  v.require_map("a trajectory (a map with times and waypoints)");
+  v.allow_keys({"times", "waypoints"});
+  const YamlValue times_node = v.get("times");
+  const YamlValue points_node = v.get("waypoints");
+  const Eigen::VectorXd t = times_node.vector();
+  points_node.require_sequence(static_cast<int>(t.size()), "a list of waypoints (one per time)");
+  for (int k = 1; k < t.size(); ++k)
+    if (!(t[k] > t[k - 1]))
+      times_node.element(k).fail("expected times that strictly increase, got " +
+                                 std::to_string(t[k]) + " after " + std::to_string(t[k - 1]));
+  std::vector<double> times(t.data(), t.data() + t.size());
+  std::vector<Eigen::VectorXd> points;
+  for (int k = 0; k < points_node.size(); ++k) {
+    const YamlValue p = points_node.element(k);
+    if (!p.is_sequence() || p.size() != dim)
+      p.fail("expected a list of " + std::to_string(dim) + " numbers (" + dim_meaning + "), got " +
+             p.describe());
+    points.push_back(p.vector(dim));
+  }
+  try {
+    return std::make_shared<WaypointTrajectory>(std::move(times), std::move(points));
+  } catch (const std::invalid_argument& e) {
+    v.fail(e.what());
+  }
+}
+
+std::shared_ptr<WaypointTrajectory> find_trajectory(const YamlValue& name_node, const Scenario& s) {
+  const std::string name = name_node.text();
+  auto it = s.trajectories.find(name);
+  if (it == s.trajectories.end()) {
+    std::vector<std::string> known;
+    for (const auto& kv : s.trajectories) known.push_back(kv.first);
+    name_node.fail("unknown trajectory '" + name + "' (declared under 'trajectories': " +
+                   (known.empty() ? std::string("none") : quoted_list(known)) + ")");
+  }
+  return it->second;
+}
+
+// ------------------------------------------------------------------ references
+
+std::shared_ptr<Reference> read_reference(const YamlValue& v, const Task& task, const Scenario& s,
+                                          std::string& description) {
+  v.require_map("a reference (a map with constant, times/waypoints, mapped or trajectory)");
+  const std::string kind = v.one_of({"constant", "waypoints", "mapped", "trajectory"});
+  const int m = task.dim();
+  const int n = s.model->dof();
+  if (kind == "constant") {
+    v.allow_keys({"constant"});
+    description = "constant";
+    return std::make_shared<ConstantReference>(v.get("constant").vector(m));
+  }
+  if (kind == "waypoints") {
+    description = "waypoints";
+    return read_waypoints(v, m, "the task dimension of '" + task.name() + "'");
+  }
+  if (kind == "mapped") {
+    // x_d = f(q_d) through this task's own map: compatible with every other
+    // reference mapped from the same q_d (Section III-B, footnote 3)
+    v.allow_keys({"mapped"});
+    const YamlValue source = v.get("mapped");
+    std::shared_ptr<Reference> joint_reference;
+    if (source.is_map()) {
+      joint_reference = read_waypoints(source, n, "one per joint");
+      description = "mapped from an inline joint trajectory";
+    } else {
+      joint_reference = find_trajectory(source, s);
+      description = "mapped from trajectory '" + source.text() + "'";
+    }
+    try {
+      return std::make_shared<TaskMappedReference>(*s.model, task, joint_reference);
+    } catch (const std::invalid_argument& e) {
+      v.fail(e.what());
+    }
+  }
+  v.allow_keys({"trajectory"});
+  const YamlValue source = v.get("trajectory");
+  std::shared_ptr<WaypointTrajectory> trajectory = find_trajectory(source, s);
+  if (trajectory->dim() != m)
+    source.fail("trajectory '" + source.text() + "' has dimension " +
+                std::to_string(trajectory->dim()) + " but task '" + task.name() +
+                "' has dimension " + std::to_string(m) +
+                " (use 'mapped' to map a joint trajectory through the task)");
+  description = "trajectory '" + source.text() + "'";
+  return trajectory;
+}
+
+// ------------------------------------------------------------------ gains
+
+// A gain given as a scalar (·E), a list (diagonal) or a list of lists (full);
+// it must be symmetric positive definite.
+Eigen::MatrixXd read_gain_matrix(const YamlValue& v, int m) {
+  Eigen::MatrixXd g;
+  if (v.is_scalar()) {
+    g = v.positive_number() * Eigen::MatrixXd::Identity(m, m);
+  } else if (v.is_sequence() && v.size() > 0 && v.element(0).is_sequence()) {
+    g = v.matrix(m, m);
+  } else if (v.is_sequence()) {
+    if (v.size() != m)
+      v.fail("expected a number, a list of " + std::to_string(m) + " diagonal entries or a " +
+             std::to_string(m) + "x" + std::to_string(m) + " matrix, got " + v.describe());
+    g = v.vector(m).asDiagonal();
+  } else {
+    v.fail("expected a number, a list of " + std::to_string(m) + " diagonal entries or a " +
+           std::to_string(m) + "x" + std::to_string(m) + " matrix, got " + v.describe());
+  }
+  const double asym = (g - g.transpose()).cwiseAbs().maxCoeff();
+  if (asym > 1e-12 * std::max(1.0, g.cwiseAbs().maxCoeff()))
+    v.fail("expected a symmetric matrix, got one with |G - G^T| = " + std::to_string(asym));
+  Eigen::LLT<Eigen::MatrixXd> llt(g);
+  if (llt.info() != Eigen::Success) v.fail("expected a positive definite matrix");
+  return g;
+}
+
+TaskGains read_gains(const std::optional<YamlValue>& v, int m) {
+  TaskGains gains = TaskGains::defaults(m);
+  if (!v) return gains;
+  v->require_map("gains (a map with stiffness and damping or damping_factor)");
+  v->allow_keys({"stiffness", "damping", "damping_factor"});
+  if (auto k = v->find("stiffness")) gains.stiffness = read_gain_matrix(*k, m);
+  if (v->has("damping") && v->has("damping_factor"))
+    v->fail(
+        "expected either 'damping' (a matrix D') or 'damping_factor' (D' = factor * Lambda), "
+        "got both");
+  if (auto d = v->find("damping")) gains.damping = read_gain_matrix(*d, m);
+  if (auto f = v->find("damping_factor")) {
+    gains.damping = Eigen::MatrixXd();
+    gains.damping_factor = f->positive_number();
+  }
+  return gains;
+}
+
+// ------------------------------------------------------------------ stack
+
+void read_stack(const YamlValue& v, Scenario& s) {
+  v.require_sequence(-1, "a list of tasks (highest priority first)");
+  if (v.size() < 1) v.fail("expected at least one task, got an empty list");
+  std::set<std::string> names;
+  for (int i = 0; i < v.size(); ++i) {
+    const YamlValue entry = v.element(i);
+    entry.require_map("a task (a map with type, reference and its parameters)");
+    const YamlValue type_node = entry.get("type");
+    const std::string type = type_node.text();
+    const auto& types = detail::task_types();
+    auto it = types.find(type);
+    if (it == types.end()) {
+      std::vector<std::string> known;
+      for (const auto& kv : types) known.push_back(kv.first);
+      type_node.fail("unknown task type '" + type + "' (known types: " + quoted_list(known) + ")");
+    }
+    std::vector<std::string> allowed = detail::common_task_keys();
+    allowed.insert(allowed.end(), it->second.parameter_keys.begin(),
+                   it->second.parameter_keys.end());
+    entry.allow_keys(allowed);
+
+    std::string name = "task" + std::to_string(i + 1);
+    if (auto n = entry.find("name")) {
+      name = n->text();
+      if (name.empty()) n->fail("expected a non-empty task name");
+    }
+    if (!names.insert(name).second)
+      entry.fail("task name '" + name + "' is used by an earlier task");
+
+    StackEntry level;
+    level.task = std::shared_ptr<Task>(it->second.build(name, entry, *s.model));
+    std::string description;
+    level.reference = read_reference(entry.get("reference"), *level.task, s, description);
+    level.gains = read_gains(entry.find("gains"), level.task->dim());
+    s.stack.push_back(std::move(level));
+    s.reference_descriptions.push_back(description);
+  }
+}
+
+// ------------------------------------------------------------------ controller
+
+void read_controller(const YamlValue& v, Scenario& s) {
+  // `controller: hierarchical` is short for `controller: {name: hierarchical}`
+  auto read_name = [&s](const YamlValue& n) {
+    const std::string name = n.text();
+    bool known = false;
+    for (const std::string& c : controller_names()) known = known || c == name;
+    if (!known)
+      n.fail("unknown controller '" + name + "' (expected " + quoted_list(controller_names()) +
+             ")");
+    s.controller = name;
+  };
+  if (v.is_scalar()) {
+    read_name(v);
+    return;
+  }
+  v.require_map("a controller name or a map with name, law, svd_threshold");
+  v.allow_keys({"name", "law", "svd_threshold", "singular_tolerance"});
+  if (auto n = v.find("name")) read_name(*n);
+  if (auto l = v.find("law")) {
+    const std::string law = l->text();
+    if (law == "decoupled")
+      s.controller_settings.law = ControlLaw::Decoupled;
+    else if (law == "feedforward")
+      s.controller_settings.law = ControlLaw::Feedforward;
+    else
+      l->fail("expected 'decoupled' (law (20)) or 'feedforward' (law (22)), got " + l->describe());
+  }
+  if (auto e = v.find("svd_threshold")) {
+    s.controller_settings.svd_threshold = e->number();
+    if (s.controller_settings.svd_threshold < 0)
+      e->fail("expected a threshold >= 0, got " + e->describe());
+  }
+  if (auto t = v.find("singular_tolerance"))
+    s.controller_settings.singular_tolerance = t->positive_number();
+}
+
+// ------------------------------------------------------------------ initial state
+
+Eigen::VectorXd read_joint_vector(const YamlValue& v, int n) {
+  if (!v.is_sequence() || v.size() != n)
+    v.fail("expected a list of " + std::to_string(n) + " numbers (one per joint), got " +
+           v.describe());
+  return v.vector(n);
+}
+
+void read_initial(const YamlValue& v, Scenario& s) {
+  const int n = s.model->dof();
+  v.require_map("the initial state (a map with q and qd)");
+  v.allow_keys({"q", "qd"});
+  const YamlValue q = v.get("q");
+  if (q.is_map()) {
+    // q0 = q_d(t0) + offset: a start at a known distance from a trajectory
+    q.allow_keys({"trajectory", "time", "offset"});
+    std::shared_ptr<WaypointTrajectory> trajectory = find_trajectory(q.get("trajectory"), s);
+    const double t0 = q.has("time") ? q.get("time").number() : trajectory->times().front();
+    Eigen::VectorXd x(n), xd(n), xdd(n);
+    trajectory->evaluate(t0, x, xd, xdd);
+    s.q0 = x;
+    if (auto o = q.find("offset")) s.q0 += read_joint_vector(*o, n);
+  } else {
+    s.q0 = read_joint_vector(q, n);
+  }
+  s.qd0 = Eigen::VectorXd::Zero(n);
+  if (auto qd = v.find("qd")) s.qd0 = read_joint_vector(*qd, n);
+}
+
+// ------------------------------------------------------------------ simulation
+
+void read_simulation(const YamlValue& v, Scenario& s) {
+  v.require_map("simulation settings (a map with duration, dt, integrator, plant, ...)");
+  v.allow_keys(
+      {"duration", "dt", "integrator", "plant", "max_abs_tau", "max_abs_qd", "max_wall_seconds"});
+  SimulationSettings& sim = s.simulation;
+  sim.duration = v.get("duration").positive_number();
+  if (auto dt = v.find("dt")) {
+    sim.dt = dt->positive_number();
+    if (sim.dt > sim.duration)
+      dt->fail("expected a time step no longer than the duration (" + std::to_string(sim.duration) +
+               " s), got " + dt->describe());
+  }
+  if (auto i = v.find("integrator")) {
+    const std::string name = i->text();
+    if (name == "euler")
+      s.integrator = Integrator::Euler;
+    else if (name == "rk4")
+      s.integrator = Integrator::RK4;
+    else
+      i->fail("expected 'euler' or 'rk4', got " + i->describe());
+  }
+  if (auto p = v.find("plant")) {
+    const std::string name = p->text();
+    if (name == "model")
+      s.plant = PlantKind::Model;
+    else if (name == "mujoco")
+      s.plant = PlantKind::Mujoco;
+    else
+      p->fail("expected 'model' or 'mujoco', got " + p->describe());
+    if (s.plant == PlantKind::Mujoco && s.robot.kind != RobotDescription::Kind::Urdf)
+      p->fail("plant 'mujoco' needs a robot given by 'robot.urdf'");
+  }
+  auto bound = [](const YamlValue& b) {
+    const double x = b.number_or_infinity();
+    if (!(x > 0)) b.fail("expected a positive bound (or .inf for none), got " + b.describe());
+    return x;
+  };
+  if (auto b = v.find("max_abs_tau")) sim.max_abs_tau = bound(*b);
+  if (auto b = v.find("max_abs_qd")) sim.max_abs_qd = bound(*b);
+  if (auto b = v.find("max_wall_seconds")) sim.max_wall_seconds = bound(*b);
+}
+
+void add_warning(Scenario& s, const std::string& w) {
+  for (const std::string& existing : s.warnings)
+    if (existing == w) return;
+  s.warnings.push_back(w);
+}
+
+Scenario read_document(const YamlValue& root, const std::string& source,
+                       const fs::path& base_directory) {
+  Scenario s;
+  s.source = source;
+  s.name = fs::path(source).stem().string();
+  if (s.name.empty() || source == "<string>") s.name = "scenario";
+  root.require_map("a map of scenario settings (robot, stack, initial, simulation, ...)");
+  root.allow_keys({"name", "description", "robot", "trajectories", "stack", "controller", "initial",
+                   "simulation"});
+  if (auto n = root.find("name")) {
+    s.name = n->text();
+    if (s.name.empty() || s.name.find('/') != std::string::npos)
+      n->fail("expected a name usable as a folder name, got " + n->describe());
+  }
+  if (auto d = root.find("description")) s.description = d->text();
+
+  read_robot(root.get("robot"), base_directory, s);
+  const int n = s.model->dof();
+
+  if (auto t = root.find("trajectories")) {
+    t->require_map("named joint trajectories (a map name: {times, waypoints})");
+    for (const std::string& name : t->keys())
+      s.trajectories[name] = read_waypoints(t->get(name), n, "one per joint");
+  }
+  // the controller section is read before the stack so that errors about the
+  // controller choice come first; the stack does not depend on it
+  if (auto c = root.find("controller")) read_controller(*c, s);
+  read_stack(root.get("stack"), s);
+  read_initial(root.get("initial"), s);
+  read_simulation(root.get("simulation"), s);
+
+  const int m = s.task_dimension();
+  if (m < n)
+    add_warning(s, "the stack has total dimension m = " + std::to_string(m) +
+                       " < n = " + std::to_string(n) +
+                       " joints: the remaining degrees of freedom are not controlled "
+                       "(add a joint task last, Section III-A)");
+
+  // trial builds, so that a scenario that cannot run fails here, before any
+  // output exists
+  std::unique_ptr<TrackingController> controller = make_controller(s);
+  for (const std::string& w : controller->warnings()) add_warning(s, w);
+  make_plant(s);
+  return s;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source_name,
+                        const std::string& base_directory) {
+  auto file = std::make_shared<const std::string>(source_name);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw ScenarioError(source_name, "",
+                        "malformed YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
+                            std::to_string(e.mark.column + 1) + ": " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source_name, "", std::string("malformed YAML: ") + e.what());
+  }
+  try {
+    return read_document(YamlValue(root, "", file), source_name, base_directory);
+  } catch (const YAML::Exception& e) {
+    // yaml-cpp errors not caught at a specific key (should not happen)
+    throw ScenarioError(source_name, "", std::string("cannot read the YAML: ") + e.what());
+  }
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw ScenarioError(path, "", std::string("cannot read the file: ") + std::strerror(errno));
+  std::stringstream text;
+  text << in.rdbuf();
+  const fs::path base = fs::path(path).parent_path();
+  return parse_scenario(text.str(), path, base.empty() ? "." : base.string());
+}
+
+std::unique_ptr<TrackingController> make_controller(const Scenario& scenario,
+                                                    const std::string& controller_override) {
+  const std::string name = controller_override.empty() ? scenario.controller : controller_override;
+  bool known = false;
+  for (const std::string& c : controller_names()) known = known || c == name;
+  if (!known)
+    throw ScenarioError(
+        scenario.source, "controller",
+        "unknown controller '" + name + "' (expected " + quoted_list(controller_names()) + ")");
+  // fresh model and tasks, so that runs do not share workspaces
+  std::shared_ptr<RobotModel> model = scenario.model->clone();
+  std::vector<StackEntry> stack;
+  for (const StackEntry& e : scenario.stack)
+    stack.push_back({std::shared_ptr<Task>(e.task->clone()), e.reference, e.gains});
+  try {
+    return hitrack::make_controller(name, model, std::move(stack), scenario.controller_settings);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(scenario.source, "controller",
+                        "cannot build controller '" + name + "': " + e.what());
+  }
+}
+
+std::unique_ptr<Plant> make_plant(const Scenario& scenario) {
+  std::unique_ptr<Plant> plant;
+  try {
+    switch (scenario.plant) {
+      case PlantKind::Model:
+        plant = std::make_unique<ModelPlant>(*scenario.model, scenario.integrator);
+        break;
+      case PlantKind::Mujoco:
+        throw ScenarioError(scenario.source, "simulation.plant",
+                            "the MuJoCo plant is not available yet in this build");
+    }
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(scenario.source, "simulation.plant", e.what());
+  } catch (const std::runtime_error& e) {
+    if (dynamic_cast<const ScenarioError*>(&e)) throw;
+    throw ScenarioError(scenario.source, "simulation.plant", e.what());
+  }
+  plant->reset(scenario.q0, scenario.qd0);
+  return plant;
+}
+
+}  // namespace hitrack

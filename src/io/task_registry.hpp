@@ -1,0 +1,41 @@
+#pragma once
+// Task types a scenario file can name in `stack[i].type`, each with the keys it
+// reads and the function that builds it. Adding a type = one builder function
+// and one entry in task_types() (src/io/task_registry.cpp).
+//
+// A builder reads only its own parameters from `params` (the task's map); the
+// keys every task has (name, type, reference, gains) are handled by the loader,
+// which also rejects keys that are neither common nor listed for the type.
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hitrack/model/robot_model.hpp"
+#include "hitrack/tasks/task.hpp"
+#include "yaml_value.hpp"
+
+namespace hitrack::detail {
+
+using TaskBuilder = std::function<std::unique_ptr<Task>(
+    const std::string& name, const YamlValue& params, RobotModel& model)>;
+
+struct TaskType {
+  /// Keys of the task's map this type reads, besides the common ones.
+  std::vector<std::string> parameter_keys;
+  TaskBuilder build;
+};
+
+/// The registry, by type name (sorted, so messages list types alphabetically).
+const std::map<std::string, TaskType>& task_types();
+
+/// Keys every task entry may have.
+const std::vector<std::string>& common_task_keys();
+
+/// Joint indices from a list of 0-based indices or joint names (shared by
+/// builders that take a joint subset).
+std::vector<int> read_joint_list(const YamlValue& list, const RobotModel& model);
+
+}  // namespace hitrack::detail
