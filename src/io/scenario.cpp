@@ -10,6 +10,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "hitrack/model/kdl_model.hpp"
 #include "hitrack/reference/reference.hpp"
 #include "hitrack/reference/task_mapped_reference.hpp"
 #include "hitrack/sim/model_plant.hpp"
@@ -116,7 +117,13 @@ void read_robot(const YamlValue& v, const fs::path& base_directory, Scenario& s)
   s.robot.base = v.get("base").text();
   s.robot.tip = v.get("tip").text();
   if (auto g = v.find("gravity")) s.robot.gravity = g->vector(3);
-  v.fail("URDF robots are not available yet in this build (use 'planar')");
+  try {
+    s.model = std::make_shared<KdlModel>(s.robot.urdf_path, s.robot.base, s.robot.tip,
+                                         s.robot.gravity);
+  } catch (const std::exception& e) {
+    // the model's message names the file and what is wrong in it
+    v.fail(e.what());
+  }
 }
 
 // ------------------------------------------------------------------ trajectories
