@@ -53,10 +53,10 @@ Chart make_chart(int i, int j, int k) {
 }
 
 const Chart& chart(EulerSequence s) {
-  static const Chart charts[12] = {
-      make_chart(0, 1, 2), make_chart(0, 2, 1), make_chart(1, 0, 2), make_chart(1, 2, 0),
-      make_chart(2, 0, 1), make_chart(2, 1, 0), make_chart(0, 1, 0), make_chart(0, 2, 0),
-      make_chart(1, 0, 1), make_chart(1, 2, 1), make_chart(2, 0, 2), make_chart(2, 1, 2)};
+  static const Chart charts[12] = {make_chart(0, 1, 2), make_chart(0, 2, 1), make_chart(1, 0, 2),
+                                   make_chart(1, 2, 0), make_chart(2, 0, 1), make_chart(2, 1, 0),
+                                   make_chart(0, 1, 0), make_chart(0, 2, 0), make_chart(1, 0, 1),
+                                   make_chart(1, 2, 1), make_chart(2, 0, 2), make_chart(2, 1, 2)};
   return charts[static_cast<int>(s)];
 }
 
@@ -134,7 +134,8 @@ EulerSequence euler_sequence_from_string(const std::string& name) {
   for (EulerSequence s : kAllEulerSequences)
     if (upper == to_string(s)) return s;
   std::string valid;
-  for (EulerSequence s : kAllEulerSequences) valid += (valid.empty() ? "" : ", ") + std::string(to_string(s));
+  for (EulerSequence s : kAllEulerSequences)
+    valid += (valid.empty() ? "" : ", ") + std::string(to_string(s));
   throw std::invalid_argument("unknown Euler sequence '" + name + "' (expected one of " + valid +
                               ")");
 }
@@ -171,7 +172,7 @@ Eigen::Vector3d euler_from_rotation(EulerSequence sequence, const Eigen::Matrix3
     // column i: R e_i = cos b e_i + sin b (sin a e_j − ε cos a e_l)
     if (sigma > kSingularExtraction) a = std::atan2(R(j, i), -c.eps * R(l, i));
   } else {
-    sigma = std::hypot(R(i, i), R(i, j));  // cos b
+    sigma = std::hypot(R(i, i), R(i, j));    // cos b
     b = std::atan2(c.eps * R(i, k), sigma);  // [−π/2, π/2]
     // column k: R e_k = cos b (cos a e_k − ε sin a e_j) + ε sin b e_i
     if (sigma > kSingularExtraction) a = std::atan2(-c.eps * R(j, k), R(k, k));

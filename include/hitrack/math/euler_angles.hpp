@@ -44,14 +44,25 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace hitrack {
 
 enum class EulerSequence {
   // Tait–Bryan (three distinct axes), singular at b = ±π/2
-  XYZ, XZY, YXZ, YZX, ZXY, ZYX,
+  XYZ,
+  XZY,
+  YXZ,
+  YZX,
+  ZXY,
+  ZYX,
   // proper Euler (first axis = third axis), singular at b ∈ {0, π}
-  XYX, XZX, YXY, YZY, ZXZ, ZYZ,
+  XYX,
+  XZX,
+  YXY,
+  YZY,
+  ZXZ,
+  ZYZ,
 };
 
 /// All twelve sequences, in the order of the enumeration.
