@@ -14,10 +14,10 @@ namespace {
 std::string shorten(const std::string& s) { return s.size() <= 40 ? s : s.substr(0, 37) + "..."; }
 }  // namespace
 
-std::string quoted_list(const std::vector<std::string>& items) {
+std::string quoted_list(const std::vector<std::string>& items, const std::string& conjunction) {
   std::string out;
   for (size_t i = 0; i < items.size(); ++i) {
-    if (i > 0) out += (i + 1 == items.size()) ? " or " : ", ";
+    if (i > 0) out += (i + 1 == items.size()) ? " " + conjunction + " " : ", ";
     out += "'" + items[i] + "'";
   }
   return out;
@@ -36,7 +36,7 @@ std::string YamlValue::describe() const {
   if (node_.IsMap()) {
     std::vector<std::string> k;
     for (const auto& kv : node_) k.push_back(kv.first.as<std::string>(""));
-    return "a map with keys " + quoted_list(k);
+    return "a map with keys " + quoted_list(k, "and");
   }
   return "an unknown YAML node";
 }
@@ -110,7 +110,7 @@ std::string YamlValue::one_of(const std::vector<std::string>& alternatives) cons
     if (has(a)) present.push_back(a);
   if (present.size() != 1)
     fail("expected exactly one of " + quoted_list(alternatives) + ", got " +
-         (present.empty() ? std::string("none") : quoted_list(present)));
+         (present.empty() ? std::string("none") : quoted_list(present, "and")));
   return present.front();
 }
 
@@ -134,26 +134,25 @@ YamlValue YamlValue::element(int index) const {
   return YamlValue(node_[index], path_ + "[" + std::to_string(index) + "]", file_);
 }
 
-double YamlValue::parse_number(bool allow_infinity) const {
-  if (!node_.IsScalar()) fail("expected a number, got " + describe());
+double YamlValue::parse_number(bool allow_infinity, const std::string& what) const {
+  if (!node_.IsScalar()) fail("expected " + what + ", got " + describe());
   double value = 0.0;
   try {
     value = node_.as<double>();
   } catch (const YAML::Exception&) {
-    fail("expected a number, got " + describe());
+    fail("expected " + what + ", got " + describe());
   }
   if (std::isnan(value) || (std::isinf(value) && !(allow_infinity && value > 0)))
-    fail(std::string("expected a finite number") + (allow_infinity ? " or .inf" : "") + ", got " +
-         describe());
+    fail("expected " + what + (allow_infinity ? " or .inf" : "") + ", got " + describe());
   return value;
 }
 
-double YamlValue::number() const { return parse_number(false); }
+double YamlValue::number() const { return parse_number(false, "a finite number"); }
 
-double YamlValue::number_or_infinity() const { return parse_number(true); }
+double YamlValue::number_or_infinity() const { return parse_number(true, "a finite number"); }
 
 double YamlValue::positive_number() const {
-  const double v = number();
+  const double v = parse_number(false, "a positive number");
   if (!(v > 0.0)) fail("expected a positive number, got " + describe());
   return v;
 }

@@ -70,14 +70,15 @@ class YamlValue {
 
  private:
   YamlValue child(YAML::Node node, const std::string& key) const;
-  double parse_number(bool allow_infinity) const;
+  double parse_number(bool allow_infinity, const std::string& what) const;
 
   YAML::Node node_;
   std::string path_;
   std::shared_ptr<const std::string> file_;
 };
 
-/// "a, b and c" with each item quoted.
-std::string quoted_list(const std::vector<std::string>& items);
+/// "'a', 'b' or 'c'" (or "... and 'c'" with conjunction "and").
+std::string quoted_list(const std::vector<std::string>& items,
+                        const std::string& conjunction = "or");
 
 }  // namespace hitrack::detail
