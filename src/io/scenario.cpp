@@ -118,8 +118,8 @@ void read_robot(const YamlValue& v, const fs::path& base_directory, Scenario& s)
   s.robot.tip = v.get("tip").text();
   if (auto g = v.find("gravity")) s.robot.gravity = g->vector(3);
   try {
-    s.model = std::make_shared<KdlModel>(s.robot.urdf_path, s.robot.base, s.robot.tip,
-                                         s.robot.gravity);
+    s.model =
+        std::make_shared<KdlModel>(s.robot.urdf_path, s.robot.base, s.robot.tip, s.robot.gravity);
   } catch (const std::exception& e) {
     // the model's message names the file and what is wrong in it
     v.fail(e.what());
