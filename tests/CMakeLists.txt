@@ -6,8 +6,19 @@ include(GoogleTest)
 file(GLOB HITRACK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${HITRACK_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE hitrack GTest::gtest GTest::gtest_main
+  if(name STREQUAL "test_allocation")
+    # Built from the library sources with Eigen's allocation guard and
+    # assertions enabled (see the test); the rest of the suite uses the library.
+    add_executable(${name} ${src} ${HITRACK_SOURCES})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/include)
+    target_compile_definitions(${name} PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+    target_compile_options(${name} PRIVATE -UNDEBUG)
+    target_link_libraries(${name} PRIVATE Eigen3::Eigen)
+  else()
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE hitrack)
+  endif()
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main
                         yaml-cpp nlohmann_json::nlohmann_json mujoco::mujoco
                         ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
   target_include_directories(${name} SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
@@ -15,7 +26,10 @@ foreach(src ${HITRACK_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
     HITRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     HITRACK_CLI="$<TARGET_FILE:hitrack_cli>")
-  add_dependencies(${name} hitrack_cli)
+  # only the tests that run the command-line tool wait for it to be built
+  if(name MATCHES "cli|model_check|demo")
+    add_dependencies(${name} hitrack_cli)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 

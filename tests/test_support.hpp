@@ -3,6 +3,7 @@
 // differences along the motion (q, t) ↦ (q + h q̇, t + h).
 
 #include <functional>
+#include <numeric>
 #include <memory>
 #include <random>
 #include <vector>

@@ -5,6 +5,10 @@
 //   P_0 = E,   J̄_i = J_i P_{i−1}   (5),   P_i = P_{i−1}(E − J̄_i⁺ J̄_i)   (6)
 //   J̄_i⁺ = R⁻¹ (J̄_i R⁻¹)⁺_ε  with M = RᵀR (Cholesky), ε the SVD threshold.
 //
+// The discarded singular values count as zero: the J̄_i this class returns is
+// the truncated Π_i J̄_i (Π_i = J̄_i J̄_i⁺), for which Propositions 2 and 5 hold
+// exactly; P_i, J̄_i⁺ and Π_i do not depend on that choice.
+//
 // Singular directions of J̄_i simply give singular values ≤ ε, dropped by the
 // truncation; P_i then keeps them for the tasks below (no reordering). Once P_i
 // is zero (the tasks above use up all n DoF, Proposition 3) the remaining tasks

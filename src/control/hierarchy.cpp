@@ -46,6 +46,8 @@ bool Hierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
   Rinv_dot_.noalias() = -Rinv_ * X_;
 
   out.total_rank = 0;
+  out.Pi.setZero();
+  out.Pi_dot.setZero();
   for (int i = 0; i < r; ++i) {
     const int o = layout_.offsets[i], mi = layout_.dims[i];
     auto jbar = out.jbar.middleRows(o, mi);
@@ -64,6 +66,8 @@ bool Hierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
       pinv_dot.setZero();
       P_[i + 1].setZero();
       Pdot_[i + 1].setZero();
+      out.Pi.block(o, o, mi, mi).setZero();
+      out.Pi_dot.block(o, o, mi, mi).setZero();
       out.ranks[i] = 0;
       out.smallest_retained[i] = std::numeric_limits<double>::infinity();
       out.largest_discarded[i] = 0.0;
@@ -75,12 +79,15 @@ bool Hierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     jbar_dot.noalias() = Jdot.middleRows(o, mi) * P;
     jbar_dot.noalias() += J.middleRows(o, mi) * Pd;
 
-    // (2) with weights (E, M): J̄_i⁺ = R⁻¹ (J̄_i R⁻¹)⁺_ε
+    // (2) with weights (E, M): J̄_i⁺ = R⁻¹ (J̄_i R⁻¹)⁺_ε; the round-off level is
+    // that of J_i R⁻¹ (J̄_i itself is pure round-off when P_{i−1} ≈ 0)
+    B_[i].noalias() = J.middleRows(o, mi) * Rinv_;
+    const double scale = B_[i].norm();
     B_[i].noalias() = jbar * Rinv_;
     Bdot_[i].noalias() = jbar_dot * Rinv_;
     Bdot_[i].noalias() += jbar * Rinv_dot_;
     TruncatedPinv& tp = pinv_[i];
-    out.ranks[i] = tp.compute(B_[i], threshold_, Bp_[i]);
+    out.ranks[i] = tp.compute(B_[i], threshold_, Bp_[i], scale);
     tp.derivative(Bdot_[i], Bpd_[i]);
     out.smallest_retained[i] = tp.smallest_retained();
     out.largest_discarded[i] = tp.largest_discarded();
@@ -98,19 +105,23 @@ bool Hierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     nn_.noalias() = pinv_dot * jbar;
     nn_.noalias() += pinv * jbar_dot;
     Pdot_[i + 1].noalias() -= P * nn_;
-  }
 
-  // Π = J̄J̄⁺ = diag(J̄_i J̄_i⁺) and Π̇; the off-diagonal blocks vanish by (10).
-  out.Pi.setZero();
-  out.Pi_dot.setZero();
-  for (int i = 0; i < r; ++i) {
-    const int o = layout_.offsets[i], mi = layout_.dims[i];
-    out.Pi.block(o, o, mi, mi).noalias() =
-        out.jbar.middleRows(o, mi) * out.jbar_pinv.middleCols(o, mi);
-    out.Pi_dot.block(o, o, mi, mi).noalias() =
-        out.jbar_dot.middleRows(o, mi) * out.jbar_pinv.middleCols(o, mi);
-    out.Pi_dot.block(o, o, mi, mi).noalias() +=
-        out.jbar.middleRows(o, mi) * out.jbar_pinv_dot.middleCols(o, mi);
+    // Π_i = J̄_i J̄_i⁺ and Π̇_i; the off-diagonal blocks of Π vanish by (10).
+    auto Pi = out.Pi.block(o, o, mi, mi);
+    auto Pi_dot = out.Pi_dot.block(o, o, mi, mi);
+    Pi.noalias() = jbar * pinv;
+    Pi_dot.noalias() = jbar_dot * pinv;
+    Pi_dot.noalias() += jbar * pinv_dot;
+
+    // The discarded singular values are treated as zero (Section IV-A), so the
+    // J̄_i handed on is the truncated one, Π_i J̄_i. With it Propositions 2 and 5
+    // hold exactly (e.g. J̄_j J̄_i⁺ = 0, s = Π s), not only up to the discarded
+    // values; P_i, J̄_i⁺ and Π_i are the same for both.
+    B_[i].noalias() = Pi * jbar;
+    Bdot_[i].noalias() = Pi_dot * jbar;
+    Bdot_[i].noalias() += Pi * jbar_dot;
+    jbar = B_[i];
+    jbar_dot = Bdot_[i];
   }
 
   // (15): T_ij = J_i J̄_j⁺ below the diagonal blocks, E on them, 0 above.

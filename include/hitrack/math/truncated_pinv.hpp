@@ -30,9 +30,12 @@ class TruncatedPinv {
   int cols() const { return cols_; }
 
   /// Decomposes B (rows×cols) and writes B⁺_ε (cols×rows). Returns the retained
-  /// rank |𝓡|. ε ≥ 0; ε = 0 keeps every nonzero singular value.
+  /// rank |𝓡|. ε ≥ 0. Singular values at or below the round-off level
+  /// max(rows, cols)·u·max(σ₁, scale) are discarded too, so ε = 0 means "no
+  /// truncation beyond the numerical rank"; `scale` is the size of the matrix B
+  /// was projected from (B = A·P can be pure round-off when P ≈ 0).
   int compute(const Eigen::Ref<const Eigen::MatrixXd>& B, double epsilon,
-              Eigen::Ref<Eigen::MatrixXd> pinv);
+              Eigen::Ref<Eigen::MatrixXd> pinv, double scale = 0.0);
 
   /// d(B⁺_ε) for the last compute(), given Ḃ (rows×cols); writes cols×rows.
   void derivative(const Eigen::Ref<const Eigen::MatrixXd>& Bdot, Eigen::Ref<Eigen::MatrixXd> out);

@@ -1,0 +1,158 @@
+// The control step allocates nothing after construction: every heap allocation
+// of the process (operator new, and malloc, which Eigen uses) is counted while
+// steps run, including steps through rank changes at the singular arm. The core
+// sources are compiled into this test with EIGEN_RUNTIME_NO_MALLOC and
+// assertions on (see tests/CMakeLists.txt), so Eigen also aborts on any
+// allocation attempted while it is forbidden.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "hitrack/reference/task_mapped_reference.hpp"
+#include "hitrack/reference/waypoint_trajectory.hpp"
+#include "hitrack/sim/model_plant.hpp"
+#include "test_support.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace
+
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+extern "C" void* __libc_memalign(std::size_t, std::size_t);
+extern "C" void __libc_free(void*);
+
+extern "C" void* malloc(std::size_t n) {
+  if (g_counting) ++g_allocations;
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t a, std::size_t b) {
+  if (g_counting) ++g_allocations;
+  return __libc_calloc(a, b);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  if (g_counting) ++g_allocations;
+  return __libc_realloc(p, n);
+}
+extern "C" void free(void* p) { __libc_free(p); }
+extern "C" int posix_memalign(void** out, std::size_t align, std::size_t n) {
+  if (g_counting) ++g_allocations;
+  *out = __libc_memalign(align, n);
+  return *out ? 0 : ENOMEM;
+}
+extern "C" void* aligned_alloc(std::size_t align, std::size_t n) {
+  if (g_counting) ++g_allocations;
+  return __libc_memalign(align, n);
+}
+
+void* operator new(std::size_t n) {
+  if (g_counting) ++g_allocations;
+  if (void* p = __libc_malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { __libc_free(p); }
+void operator delete[](void* p) noexcept { __libc_free(p); }
+void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
+
+using namespace hitrack;
+using namespace hitrack::test;
+
+namespace {
+
+struct Counting {
+  Counting() {
+    g_allocations = 0;
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+    Eigen::internal::set_is_malloc_allowed(false);
+#endif
+    g_counting = true;
+  }
+  ~Counting() {
+    g_counting = false;
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+    Eigen::internal::set_is_malloc_allowed(true);
+#endif
+  }
+};
+
+// The Fig. 4 (d) stack: tip position mapped from q_d, then q = q_d.
+std::unique_ptr<TrackingController> fig4d(const std::string& controller, bool with_joint_task,
+                                          ControlLaw law = ControlLaw::Decoupled) {
+  auto arm = fig4_arm();
+  auto qref = std::make_shared<WaypointTrajectory>(
+      std::vector<double>{0, 2, 2.5, 4.5},
+      std::vector<Eigen::VectorXd>{Eigen::Vector2d(-0.1, 1.2), Eigen::Vector2d(0.5, 0.0),
+                                   Eigen::Vector2d(0.5, 0.0), Eigen::Vector2d(-0.1, 1.2)});
+  auto tip = std::make_shared<PositionTask>("tip", *arm, "ee", std::vector<int>{0, 1});
+  std::vector<StackEntry> stack{{tip, std::make_shared<TaskMappedReference>(*arm, *tip, qref),
+                                 TaskGains::defaults(2)}};
+  if (with_joint_task)
+    stack.push_back({std::make_shared<JointTask>("q", *arm), qref, TaskGains::defaults(2)});
+  ControllerSettings settings;
+  settings.law = law;
+  return make_controller(controller, arm, std::move(stack), settings);
+}
+
+}  // namespace
+
+TEST(Allocation, ProposedStepThroughTheSingularityAllocatesNothing) {
+  for (ControlLaw law : {ControlLaw::Decoupled, ControlLaw::Feedforward}) {
+    auto c = fig4d("hierarchical", true, law);
+    ModelPlant plant(c->model(), Integrator::Euler);
+    plant.reset(Eigen::Vector2d(-0.05, 1.15), Eigen::Vector2d::Zero());
+    Eigen::VectorXd tau = Eigen::VectorXd::Zero(2);
+    std::vector<int> ranks_seen;
+    long allocations = 0;
+    for (int k = 0; k < 4500; ++k) {
+      {
+        Counting counting;
+        c->step(k * 1e-3, plant.q(), plant.qd(), tau);
+        plant.step(tau, 1e-3);
+        allocations += g_allocations;
+      }
+      if (ranks_seen.empty() || ranks_seen.back() != c->diagnostics().ranks[0])
+        ranks_seen.push_back(c->diagnostics().ranks[0]);
+    }
+    EXPECT_EQ(allocations, 0);
+    // the run must have crossed the rank changes it is meant to cover
+    EXPECT_EQ(ranks_seen, (std::vector<int>{2, 1, 2}));
+  }
+}
+
+TEST(Allocation, BaselineStepAllocatesNothingUpToTheSingularity) {
+  auto c = fig4d("dietrich_ott", false);
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(2);
+  ModelPlant plant(c->model(), Integrator::Euler);
+  plant.reset(Eigen::Vector2d(-0.05, 1.15), Eigen::Vector2d::Zero());
+  long allocations = 0;
+  StepStatus status = StepStatus::ok;
+  for (int k = 0; k < 2500 && usable(status); ++k) {
+    Counting counting;
+    status = c->step(k * 1e-3, plant.q(), plant.qd(), tau);
+    plant.step(tau, 1e-3);
+    allocations += g_allocations;
+  }
+  EXPECT_EQ(status, StepStatus::singular);
+  EXPECT_EQ(allocations, 0);
+}
+
+TEST(Allocation, TheCounterSeesAllocations) {
+  long seen;
+  {
+    g_allocations = 0;
+    g_counting = true;
+    std::vector<double>* v = new std::vector<double>(100);
+    void* p = std::malloc(64);
+    g_counting = false;
+    seen = g_allocations;
+    std::free(p);
+    delete v;
+  }
+  EXPECT_GE(seen, 3);
+}

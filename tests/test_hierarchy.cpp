@@ -1,0 +1,258 @@
+// Propositions 1–6 of the paper as property tests over random planar arms and
+// random stacks (m > n, repeated tasks, exactly singular configurations), and
+// every derivative of the hierarchy against central differences at fixed rank.
+#include <gtest/gtest.h>
+
+#include "hitrack/hierarchy.hpp"
+#include "test_support.hpp"
+
+using namespace hitrack;
+using namespace hitrack::test;
+
+namespace {
+
+struct RandomStack {
+  std::shared_ptr<PlanarArm> arm;
+  std::vector<std::shared_ptr<Task>> tasks;
+  StackLayout layout{{1}};
+};
+
+// Tasks drawn from: tip/link positions (1 or 2 components), joint subsets,
+// repeats of earlier tasks; always at least n rows in total (Assumption 1).
+RandomStack random_stack(std::mt19937& rng, int n) {
+  RandomStack s;
+  s.arm = random_planar_arm(rng, n);
+  std::uniform_int_distribution<int> kind(0, 3), count(2, 5);
+  std::vector<int> dims;
+  const int r = count(rng);
+  for (int i = 0; i < r || std::accumulate(dims.begin(), dims.end(), 0) < n; ++i) {
+    std::shared_ptr<Task> t;
+    switch (kind(rng)) {
+      case 0:
+        t = std::make_shared<PositionTask>("tip", *s.arm, "ee", std::vector<int>{0, 1});
+        break;
+      case 1: {
+        const std::string link = "link" + std::to_string(1 + rng() % n);
+        t = std::make_shared<PositionTask>("p", *s.arm, link, std::vector<int>{int(rng() % 2)},
+                                           Eigen::Vector3d(0.1, 0.0, 0.0));
+        break;
+      }
+      case 2: {
+        std::vector<int> j;
+        for (int a = 0; a < n; ++a)
+          if (rng() % 2) j.push_back(a);
+        if (j.empty()) j.push_back(0);
+        t = std::make_shared<JointTask>("qs", *s.arm, j);
+        break;
+      }
+      default:
+        t = s.tasks.empty() ? std::make_shared<JointTask>("q", *s.arm) : s.tasks[rng() % s.tasks.size()];
+    }
+    s.tasks.push_back(t);
+    dims.push_back(t->dim());
+  }
+  s.layout = StackLayout(dims);
+  return s;
+}
+
+struct Evaluated {
+  Eigen::MatrixXd M, Mdot, J, Jdot;
+};
+
+Evaluated evaluate(RandomStack& s, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+  s.arm->update(q, qd);
+  Evaluated e;
+  e.M = s.arm->inertia();
+  e.Mdot = s.arm->coriolis() + s.arm->coriolis().transpose();
+  e.J.resize(s.layout.total, q.size());
+  e.Jdot.resize(s.layout.total, q.size());
+  for (int i = 0; i < s.layout.count(); ++i) {
+    s.tasks[i]->update(*s.arm, 0.0);
+    e.J.middleRows(s.layout.offsets[i], s.layout.dims[i]) = s.tasks[i]->jacobian();
+    e.Jdot.middleRows(s.layout.offsets[i], s.layout.dims[i]) = s.tasks[i]->jacobian_dot();
+  }
+  return e;
+}
+
+// Configurations: random; with the joints past the first exactly at 0 (a
+// stretched arm, exactly singular for the tip task); or close to 0 (nearly
+// singular: singular values inside (0, ε], the cases the truncation exists for).
+enum class Kind { generic, singular, near_singular };
+Eigen::VectorXd random_configuration(std::mt19937& rng, int n, Kind kind) {
+  Eigen::VectorXd q = random_vector(rng, n, -2.5, 2.5);
+  for (int j = 1; j < n; ++j) {
+    if (kind == Kind::singular) q(j) = 0.0;
+    if (kind == Kind::near_singular) q(j) = random_vector(rng, 1, -0.04, 0.04)(0);
+  }
+  return q;
+}
+Kind kind_of(int trial) { return static_cast<Kind>(trial % 3); }
+
+}  // namespace
+
+TEST(Hierarchy, Propositions1to3And5OnRandomStacks) {
+  std::mt19937 rng(20);
+  int stacks_with_truncation = 0, stacks_with_zero_tasks = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 2 + trial % 5;
+    RandomStack s = random_stack(rng, n);
+    const Eigen::VectorXd q = random_configuration(rng, n, kind_of(trial)), qd = random_vector(rng, n, -1, 1);
+    Evaluated e = evaluate(s, q, qd);
+    Hierarchy h(n, s.layout, 0.05);
+    ASSERT_TRUE(h.compute(e.M, e.Mdot, e.J, e.Jdot));
+    const StackDecomposition& d = h.result();
+    const Eigen::MatrixXd Minv = e.M.inverse();
+    const double tol = 1e-9;
+    const int r = s.layout.count();
+    bool truncated = false;
+    for (int i = 1; i <= r; ++i) {
+      const Eigen::MatrixXd& P = h.projector(i);
+      EXPECT_LT(max_abs(P * P - P), tol) << "(7) idempotent, task " << i;
+      EXPECT_LT(max_abs(P.transpose() * e.M - e.M * P), tol) << "(8) M-symmetric";
+      for (int j = 0; j < i; ++j) {
+        EXPECT_LT(max_abs(P * h.projector(j) - P), tol) << "(9) P_i P_j = P_i";
+        EXPECT_LT(max_abs(h.projector(j) * P - P), tol) << "(9) P_j P_i = P_i";
+      }
+    }
+    for (int i = 0; i < r; ++i) {
+      const auto Ji = d.jbar.middleRows(s.layout.offsets[i], s.layout.dims[i]);
+      const auto Jpi = d.jbar_pinv.middleCols(s.layout.offsets[i], s.layout.dims[i]);
+      truncated |= d.largest_discarded[i] > 1e-12;
+      for (int j = 0; j < r; ++j) {
+        if (i == j) continue;
+        const auto Jj = d.jbar.middleRows(s.layout.offsets[j], s.layout.dims[j]);
+        const auto Jpj = d.jbar_pinv.middleCols(s.layout.offsets[j], s.layout.dims[j]);
+        EXPECT_LT(max_abs(Jj * Jpi), tol) << "(10)";
+        EXPECT_LT(max_abs(Jpj.transpose() * e.M * Jpi), tol) << "(11)";
+        EXPECT_LT(max_abs(Jj * Minv * Ji.transpose()), tol) << "(12)";
+      }
+    }
+    // Proposition 5 (19a): Π Λ = Λ, with Λ block-diagonal by (11)
+    const Eigen::MatrixXd Lambda = d.jbar_pinv.transpose() * e.M * d.jbar_pinv;
+    EXPECT_LT(max_abs(d.Pi * Lambda - Lambda), tol);
+    EXPECT_LT(max_abs(d.Pi - d.jbar * d.jbar_pinv), tol);
+    // Proposition 3: after the tasks use up all n DoF, J̄ = J̄⁺ = 0
+    int acc = 0;
+    bool zero_seen = false;
+    for (int i = 0; i < r; ++i) {
+      if (acc == n) {
+        zero_seen = true;
+        EXPECT_EQ(d.ranks[i], 0);
+        EXPECT_LT(max_abs(d.jbar.middleRows(s.layout.offsets[i], s.layout.dims[i])), tol);
+        EXPECT_LT(max_abs(d.jbar_pinv.middleCols(s.layout.offsets[i], s.layout.dims[i])), tol);
+      }
+      acc += d.ranks[i];
+    }
+    EXPECT_EQ(acc, d.total_rank);
+    // J̄⁺ J̄ = E when rank(J̄) = n
+    if (d.total_rank == n) {
+      EXPECT_LT(max_abs(d.jbar_pinv * d.jbar - Eigen::MatrixXd::Identity(n, n)), 1e-8);
+      EXPECT_LT(max_abs(h.projector(r)), 1e-8);
+    }
+    stacks_with_truncation += truncated;
+    stacks_with_zero_tasks += zero_seen;
+  }
+  // the sample must actually contain the cases the properties are about
+  EXPECT_GT(stacks_with_truncation, 20);
+  EXPECT_GT(stacks_with_zero_tasks, 50);
+}
+
+// J = T J̄ (Proposition 4) and Proposition 6 (P_i is the null-space projector of
+// the augmented Jacobian) hold exactly when nothing is truncated: ε = 0, at
+// generic and at exactly singular configurations (whose zero singular values
+// are round-off, below the numerical rank). Configurations with a retained
+// singular value under 1e-3 are left out: without truncation the inverse there
+// amplifies round-off by 1/σ², which is what the truncation is for.
+TEST(Hierarchy, Propositions4And6WithoutTruncation) {
+  std::mt19937 rng(21);
+  int checked = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    const int n = 2 + trial % 5;
+    RandomStack s = random_stack(rng, n);
+    const Kind kind = trial % 2 ? Kind::generic : Kind::singular;
+    const Eigen::VectorXd q = random_configuration(rng, n, kind), qd = random_vector(rng, n, -1, 1);
+    Evaluated e = evaluate(s, q, qd);
+    Hierarchy h(n, s.layout, 0.0);
+    ASSERT_TRUE(h.compute(e.M, e.Mdot, e.J, e.Jdot));
+    const StackDecomposition& d = h.result();
+    if (*std::min_element(d.smallest_retained.begin(), d.smallest_retained.end()) < 1e-3) continue;
+    ++checked;
+    for (int i = 0; i < s.layout.count(); ++i) {
+      const int rows = s.layout.offsets[i] + s.layout.dims[i];
+      EXPECT_LT(max_abs(e.J.topRows(rows) * h.projector(i + 1)), 1e-8) << "Prop. 6, J^A";
+      EXPECT_LT(max_abs(d.jbar.topRows(rows) * h.projector(i + 1)), 1e-8) << "Prop. 6, J̄^A";
+    }
+    if (d.total_rank == n) EXPECT_LT(max_abs(e.J - d.T * d.jbar), 1e-8) << "J = T J̄";
+  }
+  EXPECT_GT(checked, 75);
+}
+
+TEST(Hierarchy, DerivativesMatchCentralDifferencesAtFixedRank) {
+  std::mt19937 rng(22);
+  int checked = 0, skipped = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    const int n = 2 + trial % 5;
+    RandomStack s = random_stack(rng, n);
+    const Eigen::VectorXd q = random_configuration(rng, n, Kind::generic), qd = random_vector(rng, n, -1, 1);
+    const double eps = 0.05, h = 1e-6;
+    Hierarchy hc(n, s.layout, eps), hp(n, s.layout, eps), hm(n, s.layout, eps);
+    Evaluated e = evaluate(s, q, qd);
+    hc.compute(e.M, e.Mdot, e.J, e.Jdot);
+    // skip configurations with a singular value within a margin of ε
+    bool near = false;
+    for (int i = 0; i < s.layout.count(); ++i)
+      near |= std::abs(hc.result().smallest_retained[i] - eps) < 2e-3 ||
+              std::abs(hc.result().largest_discarded[i] - eps) < 2e-3;
+    Evaluated ep = evaluate(s, q + h * qd, qd), em = evaluate(s, q - h * qd, qd);
+    hp.compute(ep.M, ep.Mdot, ep.J, ep.Jdot);
+    hm.compute(em.M, em.Mdot, em.J, em.Jdot);
+    if (near || hp.result().ranks != hc.result().ranks || hm.result().ranks != hc.result().ranks) {
+      ++skipped;
+      continue;
+    }
+    ++checked;
+    const StackDecomposition &c = hc.result(), &p = hp.result(), &m = hm.result();
+    auto fd = [&](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b) / (2 * h); };
+    auto scale = [](const Eigen::MatrixXd& a) { return std::max(1.0, max_abs(a)); };
+    EXPECT_LT(max_abs(c.jbar_dot - fd(p.jbar, m.jbar)), 2e-6 * scale(c.jbar_dot));
+    EXPECT_LT(max_abs(c.jbar_pinv_dot - fd(p.jbar_pinv, m.jbar_pinv)), 2e-6 * scale(c.jbar_pinv_dot));
+    EXPECT_LT(max_abs(c.T_dot - fd(p.T, m.T)), 2e-6 * scale(c.T_dot));
+    EXPECT_LT(max_abs(c.Pi_dot - fd(p.Pi, m.Pi)), 2e-6 * scale(c.Pi_dot));
+    for (int i = 0; i <= s.layout.count(); ++i)
+      EXPECT_LT(max_abs(hc.projector_dot(i) - fd(hp.projector(i), hm.projector(i))),
+                2e-6 * scale(hc.projector_dot(i)));
+  }
+  EXPECT_GT(checked, 80) << "skipped " << skipped;
+}
+
+TEST(Hierarchy, StretchedArmHandsTheLostDirectionToTheNextTask) {
+  // Fig. 4: at the fully stretched arm the tip task keeps one direction
+  // (rank 1), the joint task below gets the other.
+  auto arm = fig4_arm();
+  auto tip = std::make_shared<PositionTask>("tip", *arm, "ee", std::vector<int>{0, 1});
+  auto joints = std::make_shared<JointTask>("q", *arm);
+  StackLayout layout({2, 2});
+  Hierarchy h(2, layout, 0.05);
+  const Eigen::Vector2d q(0.3, 0.0), qd(0.1, -0.2);
+  arm->update(q, qd);
+  tip->update(*arm, 0);
+  joints->update(*arm, 0);
+  Eigen::MatrixXd J(4, 2), Jd(4, 2);
+  J << tip->jacobian(), joints->jacobian();
+  Jd << tip->jacobian_dot(), joints->jacobian_dot();
+  ASSERT_TRUE(h.compute(arm->inertia(), arm->coriolis() + arm->coriolis().transpose(), J, Jd));
+  EXPECT_EQ(h.result().ranks, (std::vector<int>{1, 1}));
+  EXPECT_EQ(h.result().total_rank, 2);
+  EXPECT_LT(h.result().largest_discarded[0], 1e-12);
+}
+
+TEST(Hierarchy, RejectsBadSetup) {
+  EXPECT_THROW(Hierarchy(2, StackLayout({2}), -0.1), std::invalid_argument);
+  EXPECT_THROW(StackLayout({}), std::invalid_argument);
+  try {
+    StackLayout({2, 0});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "task 2 has dimension 0, expected >= 1");
+  }
+}
