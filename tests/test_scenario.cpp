@@ -333,6 +333,8 @@ TEST(ScenarioErrors, ControllerAndSimulationChoices) {
                "no longer than the duration");
   expect_error(replace(kBase, "duration: 0.2", "duration: 0.2\n  plant: mujoco"),
                "simulation.plant", "needs a robot given by 'robot.urdf'");
+  expect_error(replace(kBase, "duration: 0.2", "duration: 0.2\n  mujoco: {contacts: true}"),
+               "simulation.mujoco", "MuJoCo options need 'plant: mujoco'");
 }
 
 TEST(ScenarioErrors, RobotDescription) {
@@ -373,6 +375,19 @@ simulation: {duration: 0.1}
   EXPECT_EQ(s.robot.kind, RobotDescription::Kind::Urdf);
   EXPECT_EQ(s.model->backend(), "kdl");
   EXPECT_EQ(s.dof(), 2);
+  EXPECT_EQ(make_plant(s)->name(), "model");
+  // the same robot simulated by MuJoCo from the same file
+  std::ofstream(dir / "m.yaml") << R"(robot: {urdf: arm.urdf, base: base, tip: ee}
+stack: [{type: joint, reference: {constant: [0.1, 1.0]}}]
+initial: {q: [0.1, 1.0]}
+simulation: {duration: 0.1, plant: mujoco, integrator: rk4, mujoco: {joint_limits: true}}
+)";
+  const Scenario m = load_scenario((dir / "m.yaml").string());
+  EXPECT_EQ(m.plant, PlantKind::Mujoco);
+  EXPECT_TRUE(m.mujoco_options.joint_limits);
+  auto plant = make_plant(m);
+  EXPECT_EQ(plant->name(), "mujoco");
+  EXPECT_NEAR(plant->q()[1], 1.0, 1e-12);
   fs::remove_all(dir);
 }
 

@@ -14,6 +14,7 @@
 #include "hitrack/reference/reference.hpp"
 #include "hitrack/reference/task_mapped_reference.hpp"
 #include "hitrack/sim/model_plant.hpp"
+#include "hitrack/sim/mujoco_plant.hpp"
 #include "task_registry.hpp"
 #include "yaml_value.hpp"
 
@@ -374,8 +375,8 @@ void read_initial(const YamlValue& v, Scenario& s) {
 
 void read_simulation(const YamlValue& v, Scenario& s) {
   v.require_map("simulation settings (a map with duration, dt, integrator, plant, ...)");
-  v.allow_keys(
-      {"duration", "dt", "integrator", "plant", "max_abs_tau", "max_abs_qd", "max_wall_seconds"});
+  v.allow_keys({"duration", "dt", "integrator", "plant", "mujoco", "max_abs_tau", "max_abs_qd",
+                "max_wall_seconds"});
   SimulationSettings& sim = s.simulation;
   sim.duration = v.get("duration").positive_number();
   if (auto dt = v.find("dt")) {
@@ -403,6 +404,14 @@ void read_simulation(const YamlValue& v, Scenario& s) {
       p->fail("expected 'model' or 'mujoco', got " + p->describe());
     if (s.plant == PlantKind::Mujoco && s.robot.kind != RobotDescription::Kind::Urdf)
       p->fail("plant 'mujoco' needs a robot given by 'robot.urdf'");
+  }
+  if (auto m = v.find("mujoco")) {
+    if (s.plant != PlantKind::Mujoco) m->fail("MuJoCo options need 'plant: mujoco'");
+    m->require_map("MuJoCo options (a map with contacts, joint_limits, joint_dynamics)");
+    m->allow_keys({"contacts", "joint_limits", "joint_dynamics"});
+    if (auto c = m->find("contacts")) s.mujoco_options.contacts = c->boolean();
+    if (auto l = m->find("joint_limits")) s.mujoco_options.joint_limits = l->boolean();
+    if (auto d = m->find("joint_dynamics")) s.mujoco_options.joint_dynamics = d->boolean();
   }
   auto bound = [](const YamlValue& b) {
     const double x = b.number_or_infinity();
@@ -529,8 +538,11 @@ std::unique_ptr<Plant> make_plant(const Scenario& scenario) {
         plant = std::make_unique<ModelPlant>(*scenario.model, scenario.integrator);
         break;
       case PlantKind::Mujoco:
-        throw ScenarioError(scenario.source, "simulation.plant",
-                            "the MuJoCo plant is not available yet in this build");
+        // the same URDF as the controller's model, read independently by MuJoCo
+        plant = std::make_unique<MujocoPlant>(
+            scenario.robot.urdf_path, scenario.model->joint_names(), scenario.integrator,
+            scenario.simulation.dt, scenario.robot.gravity, scenario.mujoco_options);
+        break;
     }
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(scenario.source, "simulation.plant", e.what());

@@ -22,6 +22,7 @@
 #include "hitrack/model/planar_arm.hpp"
 #include "hitrack/model/robot_model.hpp"
 #include "hitrack/reference/waypoint_trajectory.hpp"
+#include "hitrack/sim/mujoco_model.hpp"
 #include "hitrack/sim/plant.hpp"
 #include "hitrack/sim/simulator.hpp"
 
@@ -79,6 +80,8 @@ struct Scenario {
   Eigen::VectorXd q0, qd0;  // n
   Integrator integrator = Integrator::Euler;
   PlantKind plant = PlantKind::Model;
+  /// For plant: mujoco (contacts, joint limits, joint damping/friction; all off by default).
+  MujocoOptions mujoco_options;
   SimulationSettings simulation;
 
   /// Setup remarks that are not errors (e.g. m < n: some DoF are not controlled).
