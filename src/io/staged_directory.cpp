@@ -37,7 +37,9 @@ void StagedDirectory::check_replaceable(const fs::path& target, const std::strin
 
 StagedDirectory::StagedDirectory(fs::path target, std::string marker_file)
     : target_(std::move(target)), marker_(std::move(marker_file)) {
-  if (target_.filename().empty()) target_ = target_.parent_path();  // "out/" → "out"
+  // "out/", "./out" and "." all name a folder with a parent to stage next to
+  target_ = fs::absolute(target_).lexically_normal();
+  if (target_.filename().empty()) target_ = target_.parent_path();
   check_replaceable(target_, marker_);
   std::error_code ec;
   const fs::path parent = target_.parent_path();
