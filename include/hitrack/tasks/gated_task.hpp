@@ -16,11 +16,14 @@
 // inner chart's difference while it is on), whatever reference the stack gives
 // the task, so the references need no gating of their own. The recommended
 // stack reference is the inner chart's ungated one (x_d = φ_d even while off,
-// which is what a log should show); a TaskMappedReference of this GatedTask
-// also works (it gates at the desired state). Either way the remaining
-// reference terms are harmless while off: with J_i = 0 the i-th block row and
-// column of T are those of the identity and Π_i = 0, so ẋ_d,i and ẍ_d,i reach
-// neither v_d nor v̇_r of any task.
+// which is what a log should show). A TaskMappedReference of this GatedTask
+// also works for the sources desired and both: its copy reads the same signal
+// reference, so it is off exactly when this task is. (With source current the
+// copy would gate at q_d: while the robot's chart is on and its reference's is
+// off, x_d = 0 and the error would be wrong; use the ungated reference there.)
+// Either way the remaining reference terms are harmless while off: with
+// J_i = 0 the i-th block row and column of T are those of the identity and
+// Π_i = 0, so ẋ_d,i and ẍ_d,i reach neither v_d nor v̇_r of any task.
 //
 // Which state the rule reads (GateSource):
 //   desired (default): the signal is x_d(t) of a Reference of the (ungated)
