@@ -10,6 +10,7 @@ TruncatedPinv::TruncatedPinv(int rows, int cols)
     : rows_(rows),
       cols_(cols),
       svd_(rows, cols, Eigen::ComputeFullU | Eigen::ComputeFullV),
+      input_(Eigen::MatrixXd::Zero(rows, cols)),
       sigma_(Eigen::VectorXd::Zero(std::min(rows, cols))),
       G_(Eigen::MatrixXd::Zero(rows, cols)),
       W_(Eigen::MatrixXd::Zero(cols, rows)) {
@@ -19,7 +20,10 @@ TruncatedPinv::TruncatedPinv(int rows, int cols)
 
 int TruncatedPinv::compute(const Eigen::Ref<const Eigen::MatrixXd>& B, double epsilon,
                            Eigen::Ref<Eigen::MatrixXd> pinv, double scale) {
-  svd_.compute(B);
+  // JacobiSVD::compute takes a plain matrix: passing the Ref directly would
+  // build a temporary copy on the heap, so copy into the preallocated input.
+  input_ = B;
+  svd_.compute(input_);
   sigma_ = svd_.singularValues();
   // The threshold never goes below the numerical rank tolerance, so that ε = 0
   // ("no truncation") still ignores round-off singular values.

@@ -55,6 +55,7 @@ class TruncatedPinv {
  private:
   int rows_, cols_, rank_ = 0;
   Eigen::JacobiSVD<Eigen::MatrixXd> svd_;
+  Eigen::MatrixXd input_;  // rows×cols copy of B (see compute())
   Eigen::VectorXd sigma_;
   Eigen::MatrixXd G_;  // rows×cols
   Eigen::MatrixXd W_;  // cols×rows scratch
