@@ -1,5 +1,6 @@
 #include "hitrack/baselines/inverse_extended_jacobian.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace hitrack {
@@ -39,13 +40,20 @@ bool InverseExtendedJacobian::compute(const Eigen::Ref<const Eigen::MatrixXd>& M
   out.ranks = ex.ranks;
   out.smallest_retained = ex.smallest_retained;
   out.largest_discarded = ex.largest_discarded;
+  // J̄⁻¹, and the reciprocal condition number 1/(‖J̄‖₁‖J̄⁻¹‖₁) from it (exact in
+  // the 1-norm; Eigen's rcond() estimate allocates, this does not)
   lu_.compute(out.jbar);
-  rcond_ = lu_.rcond();
-  if (!(rcond_ >= singular_tolerance_)) return false;
-  out.total_rank = dof_;
-  // J̄⁻¹ and d(J̄⁻¹) = −J̄⁻¹ d(J̄) J̄⁻¹
   nn_.setIdentity();
   out.jbar_pinv.noalias() = lu_.solve(nn_);
+  const double norm = out.jbar.cwiseAbs().colwise().sum().maxCoeff();
+  const double inverse_norm = out.jbar_pinv.cwiseAbs().colwise().sum().maxCoeff();
+  rcond_ = (std::isfinite(inverse_norm) && norm > 0.0) ? 1.0 / (norm * inverse_norm) : 0.0;
+  if (!(rcond_ >= singular_tolerance_)) {
+    out.jbar_pinv.setZero();  // keep the result finite
+    return false;
+  }
+  out.total_rank = dof_;
+  // d(J̄⁻¹) = −J̄⁻¹ d(J̄) J̄⁻¹
   nn_.noalias() = out.jbar_dot * out.jbar_pinv;
   out.jbar_pinv_dot.noalias() = -out.jbar_pinv * nn_;
   // T = J J̄⁻¹, Π = E

@@ -27,7 +27,7 @@ class InverseExtendedJacobian final : public TaskSpaceDecomposition {
                const Eigen::Ref<const Eigen::MatrixXd>& J,
                const Eigen::Ref<const Eigen::MatrixXd>& Jdot) override;
 
-  /// Reciprocal condition number estimate of J̄ at the last compute().
+  /// Reciprocal condition number of J̄ in the 1-norm at the last compute().
   double rcond() const { return rcond_; }
   double singular_tolerance() const { return singular_tolerance_; }
 
