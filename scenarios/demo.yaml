@@ -13,7 +13,7 @@ runs:
     title: "Proposed: Cartesian position only (m = n = 2)"
     figure: "4"
     panel: "c"
-    note: "The truncated WMPI passes the singular configuration with bounded torque; the radial direction is lost while stretched."
+    note: "The truncated WMPI passes the singular configuration with bounded torque; the radial direction is lost while stretched: the arm coasts onto the other elbow branch, leaves the path and is caught again with a torque spike."
   - file: fig4d.yaml
     title: "Proposed: Cartesian position, then joint coordinates (m = 4)"
     figure: "4"

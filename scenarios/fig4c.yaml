@@ -2,8 +2,13 @@
 # position x1 = (x, y) as the only task (m = n = 2). The truncated weighted
 # pseudoinverse passes the stretched (singular) configuration with bounded
 # torque, but afterwards the reference moves purely along the lost (radial)
-# direction, which this task alone cannot command: the trajectory is not
-# completed and a large Cartesian error remains.
+# direction, which this task alone cannot command. In this simulation the
+# dropped direction is also undamped: the arm coasts through the stretched
+# pose onto the other elbow branch, leaves the path (errors two orders of
+# magnitude above fig4d's), is caught again with a torque spike when the
+# singular value climbs back over the threshold, and ends on the mirrored
+# configuration (q2 < 0 while q2,d > 0). The paper's (c) shows the arm unable
+# to follow the path; here it follows it late, on the wrong branch.
 #
 # Robot, q_d(t), gains and integration as in fig4d.yaml (see there).
 name: fig4c
