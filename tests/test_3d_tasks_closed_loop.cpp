@@ -35,51 +35,7 @@
 #include "hitrack/tasks/position_task.hpp"
 #include "spatial_chain_fixture.hpp"
 
-// ------------------------------------------------------------------ allocation counter
-// Every heap allocation of the process goes through these while counting.
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void* __libc_memalign(std::size_t, std::size_t);
-extern "C" void __libc_free(void*);
-
-extern "C" void* malloc(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t a, std::size_t b) {
-  if (g_counting) ++g_allocations;
-  return __libc_calloc(a, b);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  if (g_counting) ++g_allocations;
-  return __libc_realloc(p, n);
-}
-extern "C" void free(void* p) { __libc_free(p); }
-extern "C" int posix_memalign(void** out, std::size_t align, std::size_t n) {
-  if (g_counting) ++g_allocations;
-  *out = __libc_memalign(align, n);
-  return *out ? 0 : ENOMEM;
-}
-extern "C" void* aligned_alloc(std::size_t align, std::size_t n) {
-  if (g_counting) ++g_allocations;
-  return __libc_memalign(align, n);
-}
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = __libc_malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
+#include "allocation_counter.hpp"
 
 namespace hitrack {
 namespace {
