@@ -4,16 +4,25 @@ include(GoogleTest)
 # Every tests/test_*.cpp is its own executable (so that, e.g., the allocation
 # test can replace the global operator new without affecting the others).
 file(GLOB HITRACK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# The real-time core (everything a control step runs), compiled a second time
+# into the allocation test with Eigen's allocation guard.
+set(HITRACK_CORE_SOURCES ${HITRACK_SOURCES})
+list(FILTER HITRACK_CORE_SOURCES INCLUDE REGEX
+  "/src/(math|tasks|reference|control|baselines)/|/src/model/(robot_model|planar_arm)\\.cpp|/src/sim/(model_plant|simulator)\\.cpp")
 foreach(src ${HITRACK_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   if(name STREQUAL "test_allocation")
     # Built from the library sources with Eigen's allocation guard and
     # assertions enabled (see the test); the rest of the suite uses the library.
-    add_executable(${name} ${src} ${HITRACK_SOURCES})
+    add_executable(${name} ${src} ${HITRACK_CORE_SOURCES})
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/include)
     target_compile_definitions(${name} PRIVATE EIGEN_RUNTIME_NO_MALLOC)
     target_compile_options(${name} PRIVATE -UNDEBUG)
     target_link_libraries(${name} PRIVATE Eigen3::Eigen)
+    list(LENGTH HITRACK_CORE_SOURCES core_count)
+    if(core_count LESS 10)
+      message(FATAL_ERROR "the core source filter of test_allocation matched only ${core_count} files")
+    endif()
   else()
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE hitrack)
