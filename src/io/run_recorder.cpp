@@ -1,5 +1,7 @@
 #include "hitrack/io/run_recorder.hpp"
 
+#include "hitrack/tasks/gated_task.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -56,6 +58,10 @@ RunRecorder::RunRecorder(const std::filesystem::path& directory, const Scenario&
     for (int k = 1; k <= m; ++k) columns_.push_back(task + "xd" + std::to_string(k));
     columns_.push_back(task + "error");
     columns_.push_back(task + "rank");
+    // the gate coefficient (β or b of Section VII) of gated tasks
+    const bool gated = dynamic_cast<const GatedTask*>(scenario.stack[i].task.get()) != nullptr;
+    gated_.push_back(gated);
+    if (gated) columns_.push_back(task + "gate");
   }
   for (const char* c : {"s_norm", "status", "finite"}) columns_.push_back(c);
   std::string header;
@@ -90,6 +96,10 @@ void RunRecorder::record(double t, const Eigen::VectorXd& q, const Eigen::Vector
     finite = append_number(pending_, e) && finite;
     const int rank = i < static_cast<int>(d.ranks.size()) ? d.ranks[i] : -1;
     pending_ += "," + std::to_string(rank);
+    if (i < static_cast<int>(gated_.size()) && gated_[i]) {
+      const auto& g = static_cast<const GatedTask&>(*controller.stack()[i].task);
+      pending_ += g.coefficient() != 0.0 ? ",1" : ",0";
+    }
   }
   finite = append_number(pending_, d.s.size() ? d.s.norm() : 0.0) && finite;
   pending_ += ",";
@@ -189,6 +199,61 @@ std::string summary_json(const Scenario& scenario, const RunOutcome& outcome) {
     tasks.push_back(t);
   }
   j["tasks"] = tasks;
+
+  // chart-free errors (Fig. 7), gate switches, joint-limit margin
+  const RunMetrics& m = outcome.metrics;
+  auto norm_json = [](const ErrorNormStatistics& e) {
+    json x;
+    x["at_1s"] = number_or_null(e.at_1s);
+    x["at_3s"] = number_or_null(e.at_3s);
+    x["final"] = number_or_null(e.final);
+    x["max_after_3s"] = number_or_null(e.max_after_3s);
+    return x;
+  };
+  if (m.enabled) {
+    json metrics;
+    metrics["frame"] = scenario.metrics.frame;
+    metrics["path"] = scenario.metrics.path_name;
+    metrics["posture_task"] = scenario.metrics.posture_task >= 0
+                                  ? json(scenario.stack[scenario.metrics.posture_task].task->name())
+                                  : json(nullptr);
+    metrics["e_O"] = norm_json(m.e_O);
+    metrics["e_p"] = norm_json(m.e_p);
+    metrics["e_q"] = norm_json(m.e_q);
+    j["metrics"] = metrics;
+  } else {
+    j["metrics"] = nullptr;
+  }
+  json switches;
+  json gates = json::object();
+  for (const GateStatistics& g : m.gates) {
+    json x;
+    x["count"] = g.switches;
+    x["max_tau_jump"] = number_or_null(g.max_tau_jump);
+    x["max_tau_jump_time"] = number_or_null(g.max_tau_jump_time);
+    gates[g.task] = x;
+  }
+  switches["gates"] = gates;
+  switches["max_tau_jump_at_switch"] = number_or_null(m.max_tau_jump_at_switch);
+  switches["max_tau_jump_elsewhere"] = number_or_null(m.max_tau_jump_elsewhere);
+  j["switches"] = switches;
+  json margin;
+  margin["min"] = number_or_null(m.min_joint_limit_margin);
+  margin["joint"] = m.min_margin_joint >= 0
+                        ? json(scenario.model->joint_names()[m.min_margin_joint])
+                        : json(nullptr);
+  margin["time"] = number_or_null(m.min_margin_time);
+  j["joint_limit_margin"] = margin;
+  json ik = json::object();
+  for (const auto& kv : scenario.ik_trajectories) {
+    json x;
+    x["max_position_error"] = kv.second.max_position_error;
+    x["max_orientation_error"] = kv.second.max_orientation_error;
+    x["min_joint_limit_margin"] = number_or_null(kv.second.min_joint_limit_margin);
+    x["samples"] = kv.second.trajectory->times().size();
+    ik[kv.first] = x;
+  }
+  j["ik_trajectories"] = ik;
   j["warnings"] = outcome.warnings;
   j["log"] = "log.csv";
   return j.dump(2);

@@ -1,5 +1,6 @@
 #include "hitrack/io/scenario.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -15,6 +16,8 @@
 #include "hitrack/reference/task_mapped_reference.hpp"
 #include "hitrack/sim/model_plant.hpp"
 #include "hitrack/sim/mujoco_plant.hpp"
+#include "hitrack/tasks/gated_task.hpp"
+#include "hitrack/tasks/joint_task.hpp"
 #include "task_registry.hpp"
 #include "yaml_value.hpp"
 
@@ -157,16 +160,156 @@ std::shared_ptr<WaypointTrajectory> read_waypoints(const YamlValue& v, int dim,
   }
 }
 
-std::shared_ptr<WaypointTrajectory> find_trajectory(const YamlValue& name_node, const Scenario& s) {
+std::shared_ptr<Reference> find_trajectory(const YamlValue& name_node, const Scenario& s) {
   const std::string name = name_node.text();
-  auto it = s.trajectories.find(name);
-  if (it == s.trajectories.end()) {
+  auto it = s.joint_trajectories.find(name);
+  if (it == s.joint_trajectories.end()) {
     std::vector<std::string> known;
-    for (const auto& kv : s.trajectories) known.push_back(kv.first);
+    for (const auto& kv : s.joint_trajectories) known.push_back(kv.first);
     name_node.fail("unknown trajectory '" + name + "' (declared under 'trajectories': " +
                    (known.empty() ? std::string("none") : quoted_list(known)) + ")");
   }
   return it->second;
+}
+
+// ------------------------------------------------------------------ frame trajectories
+
+Eigen::Matrix3d read_rotation(const YamlValue& v) {
+  const Eigen::Matrix3d r = v.matrix(3, 3);
+  if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+      std::abs(r.determinant() - 1.0) > 1e-6)
+    v.fail("expected a rotation matrix (orthonormal within 1e-6, determinant +1)");
+  // re-orthonormalise the rounding of the file's digits
+  Eigen::Quaterniond quaternion(r);
+  return quaternion.normalized().toRotationMatrix();
+}
+
+// orientation: {start: 3x3, rotations: [{axis, angle, start, end}, ...]}
+// position: {point: [x, y, z]} or {circle: {centre, radius, start_angle, start,
+// angular_speed, ramp}}
+std::shared_ptr<FrameTrajectory> read_frame_trajectory(const YamlValue& v) {
+  v.require_map("a frame trajectory (a map with orientation and position)");
+  v.allow_keys({"orientation", "position"});
+  Eigen::Matrix3d start = Eigen::Matrix3d::Identity();
+  std::vector<AxisRotation> rotations;
+  if (auto o = v.find("orientation")) {
+    o->require_map("an orientation path (a map with start and rotations)");
+    o->allow_keys({"start", "rotations"});
+    if (auto st = o->find("start")) start = read_rotation(*st);
+    if (auto rs = o->find("rotations")) {
+      rs->require_sequence(-1, "a list of rotations {axis, angle, start, end}");
+      for (int k = 0; k < rs->size(); ++k) {
+        const YamlValue r = rs->element(k);
+        r.require_map("a rotation (a map with axis, angle, start, end)");
+        r.allow_keys({"axis", "angle", "start", "end"});
+        AxisRotation rotation;
+        rotation.axis = r.get("axis").vector(3);
+        if (!(rotation.axis.norm() > 1e-12))
+          r.get("axis").fail("expected a nonzero axis, got [0, 0, 0]");
+        rotation.angle = r.get("angle").number();
+        rotation.start = r.get("start").number();
+        rotation.end = r.get("end").number();
+        if (!(rotation.end > rotation.start))
+          r.get("end").fail("expected an end time after the start (" +
+                            std::to_string(rotation.start) + " s), got " + r.get("end").describe());
+        rotations.push_back(rotation);
+      }
+    }
+  }
+  const YamlValue p = v.get("position");
+  p.require_map("a position path (a map with point or circle)");
+  const std::string kind = p.one_of({"point", "circle"});
+  p.allow_keys({kind});
+  try {
+    if (kind == "point")
+      return std::make_shared<FrameTrajectory>(start, rotations, p.get("point").vector(3));
+    const YamlValue c = p.get("circle");
+    c.require_map("a circle (a map with centre, radius, start_angle, start, angular_speed, ramp)");
+    c.allow_keys({"centre", "radius", "start_angle", "start", "angular_speed", "ramp"});
+    CirclePath circle;
+    circle.centre = c.get("centre").vector(3);
+    circle.radius = c.get("radius").positive_number();
+    if (auto a = c.find("start_angle")) circle.start_angle = a->number();
+    if (auto t = c.find("start")) circle.start = t->number();
+    circle.angular_speed = c.get("angular_speed").number();
+    if (auto r = c.find("ramp")) {
+      circle.ramp = r->number();
+      if (circle.ramp < 0) r->fail("expected a ramp duration >= 0 s, got " + r->describe());
+    }
+    return std::make_shared<FrameTrajectory>(start, rotations, circle);
+  } catch (const std::invalid_argument& e) {
+    v.fail(e.what());
+  }
+}
+
+std::shared_ptr<FrameTrajectory> find_frame_trajectory(const YamlValue& name_node,
+                                                       const Scenario& s) {
+  const std::string name = name_node.text();
+  auto it = s.frame_trajectories.find(name);
+  if (it == s.frame_trajectories.end()) {
+    std::vector<std::string> known;
+    for (const auto& kv : s.frame_trajectories) known.push_back(kv.first);
+    name_node.fail("unknown frame trajectory '" + name +
+                   "' (declared under 'frame_trajectories': " +
+                   (known.empty() ? std::string("none") : quoted_list(known)) + ")");
+  }
+  return it->second;
+}
+
+// trajectories.NAME.ik: q_d by hierarchical inverse kinematics along a frame
+// trajectory (ik_joint_trajectory.hpp), so that references mapped from it are
+// compatible with the Cartesian motion and with each other (footnote 3)
+void read_ik_trajectory(const std::string& name, const YamlValue& v, Scenario& s) {
+  const int n = s.model->dof();
+  v.require_map("an IK trajectory (a map with path, frame, seed, duration, ...)");
+  v.allow_keys({"path", "frame", "seed", "posture", "start", "duration", "dt", "sample_interval",
+                "gain", "posture_gain", "svd_threshold", "weighting"});
+  std::shared_ptr<FrameTrajectory> path = find_frame_trajectory(v.get("path"), s);
+  const YamlValue frame = v.get("frame");
+  if (!s.model->has_frame(frame.text())) frame.fail("unknown frame '" + frame.text() + "'");
+  auto joint_vector = [n](const YamlValue& x) {
+    if (!x.is_sequence() || x.size() != n)
+      x.fail("expected a list of " + std::to_string(n) + " numbers (one per joint), got " +
+             x.describe());
+    return x.vector(n);
+  };
+  const Eigen::VectorXd seed = joint_vector(v.get("seed"));
+  const Eigen::VectorXd posture = v.has("posture") ? joint_vector(v.get("posture")) : seed;
+  IkTrajectorySettings settings;
+  if (auto t = v.find("start")) settings.start_time = t->number();
+  settings.duration = v.get("duration").positive_number();
+  if (auto x = v.find("dt")) settings.dt = x->positive_number();
+  if (auto x = v.find("sample_interval")) settings.sample_interval = x->positive_number();
+  if (auto x = v.find("gain")) settings.gain = x->positive_number();
+  if (auto x = v.find("posture_gain")) {
+    settings.posture_gain = x->number();
+    if (settings.posture_gain < 0) x->fail("expected a gain >= 0, got " + x->describe());
+  }
+  if (auto x = v.find("svd_threshold")) settings.svd_threshold = x->positive_number();
+  if (auto w = v.find("weighting")) {
+    if (w->text() == "identity")
+      settings.inertia_weighted = false;
+    else if (w->text() == "inertia")
+      settings.inertia_weighted = true;
+    else
+      w->fail("expected 'identity' (metric E) or 'inertia' (metric M), got " + w->describe());
+  }
+  IkTrajectoryResult result;
+  try {
+    result = generate_ik_trajectory(*s.model, frame.text(), *path, seed, posture, settings);
+  } catch (const std::invalid_argument& e) {
+    v.fail(e.what());
+  }
+  // a q_d that misses the path would make every mapped reference miss it too
+  if (result.initial_position_error > 1e-6 || result.initial_orientation_error > 1e-6)
+    v.get("seed").fail("the static IK from this seed does not reach the path at t = " +
+                       std::to_string(settings.start_time) + " s (position error " +
+                       std::to_string(result.initial_position_error) + " m, orientation error " +
+                       std::to_string(result.initial_orientation_error) +
+                       " rad); choose a seed closer to the start pose");
+  s.joint_trajectories[name] = result.trajectory;
+  s.joint_trajectory_start[name] = settings.start_time;
+  s.ik_trajectories[name] = result;
 }
 
 // ------------------------------------------------------------------ references
@@ -207,7 +350,7 @@ std::shared_ptr<Reference> read_reference(const YamlValue& v, const Task& task, 
   }
   v.allow_keys({"trajectory"});
   const YamlValue source = v.get("trajectory");
-  std::shared_ptr<WaypointTrajectory> trajectory = find_trajectory(source, s);
+  std::shared_ptr<Reference> trajectory = find_trajectory(source, s);
   if (trajectory->dim() != m)
     source.fail("trajectory '" + source.text() + "' has dimension " +
                 std::to_string(trajectory->dim()) + " but task '" + task.name() +
@@ -268,23 +411,19 @@ void read_stack(const YamlValue& v, Scenario& s) {
   v.require_sequence(-1, "a list of tasks (highest priority first)");
   if (v.size() < 1) v.fail("expected at least one task, got an empty list");
   std::set<std::string> names;
+  // nested entries (a gated task's inner and signal tasks) and the references
+  // their gates read
+  detail::TaskBuildContext context;
+  context.task = [&s, &context](const std::string& name, const YamlValue& entry) {
+    return detail::build_task(name, entry, *s.model, context, {});
+  };
+  context.reference = [&s](const YamlValue& node, const Task& task) {
+    std::string ignored;
+    return read_reference(node, task, s, ignored);
+  };
   for (int i = 0; i < v.size(); ++i) {
     const YamlValue entry = v.element(i);
     entry.require_map("a task (a map with type, reference and its parameters)");
-    const YamlValue type_node = entry.get("type");
-    const std::string type = type_node.text();
-    const auto& types = detail::task_types();
-    auto it = types.find(type);
-    if (it == types.end()) {
-      std::vector<std::string> known;
-      for (const auto& kv : types) known.push_back(kv.first);
-      type_node.fail("unknown task type '" + type + "' (known types: " + quoted_list(known) + ")");
-    }
-    std::vector<std::string> allowed = detail::common_task_keys();
-    allowed.insert(allowed.end(), it->second.parameter_keys.begin(),
-                   it->second.parameter_keys.end());
-    entry.allow_keys(allowed);
-
     std::string name = "task" + std::to_string(i + 1);
     if (auto n = entry.find("name")) {
       name = n->text();
@@ -292,15 +431,47 @@ void read_stack(const YamlValue& v, Scenario& s) {
     }
     if (!names.insert(name).second)
       entry.fail("task name '" + name + "' is used by an earlier task");
+    std::vector<std::string> common = detail::common_task_keys();
+    common.erase(std::remove(common.begin(), common.end(), "type"), common.end());
 
     StackEntry level;
-    level.task = std::shared_ptr<Task>(it->second.build(name, entry, *s.model));
+    level.task = std::shared_ptr<Task>(detail::build_task(name, entry, *s.model, context, common));
+    // a gated chart's reference is that of its inner (ungated) chart: the log
+    // shows x_d = φ_d also while the gate is off (gated_task.hpp)
+    const Task* reference_task = level.task.get();
+    if (const auto* gated = dynamic_cast<const GatedTask*>(level.task.get()))
+      reference_task = &gated->inner();
     std::string description;
-    level.reference = read_reference(entry.get("reference"), *level.task, s, description);
+    level.reference = read_reference(entry.get("reference"), *reference_task, s, description);
     level.gains = read_gains(entry.find("gains"), level.task->dim());
     s.stack.push_back(std::move(level));
     s.reference_descriptions.push_back(description);
   }
+}
+
+// metrics: {frame, path, posture_task}: the chart-free errors of Fig. 7
+void read_metrics(const YamlValue& v, Scenario& s) {
+  v.require_map("metrics (a map with frame, path and posture_task)");
+  v.allow_keys({"frame", "path", "posture_task"});
+  MetricsSpec& m = s.metrics;
+  const YamlValue frame = v.get("frame");
+  m.frame = frame.text();
+  if (!s.model->has_frame(m.frame)) frame.fail("unknown frame '" + m.frame + "'");
+  m.frame_index = s.model->find_frame(m.frame);
+  s.model->request_frame(m.frame_index);
+  m.path_name = v.get("path").text();
+  m.path = find_frame_trajectory(v.get("path"), s);
+  if (auto p = v.find("posture_task")) {
+    const std::string name = p->text();
+    for (int i = 0; i < static_cast<int>(s.stack.size()); ++i)
+      if (s.stack[i].task->name() == name) m.posture_task = i;
+    if (m.posture_task < 0) p->fail("no task named '" + name + "' in the stack");
+    const Task& task = *s.stack[m.posture_task].task;
+    if (!dynamic_cast<const JointTask*>(&task) || task.dim() != s.model->dof())
+      p->fail("expected a joint task over all " + std::to_string(s.model->dof()) + " joints, '" +
+              name + "' is a " + task.type() + " task of dimension " + std::to_string(task.dim()));
+  }
+  m.enabled = true;
 }
 
 // ------------------------------------------------------------------ controller
@@ -358,8 +529,9 @@ void read_initial(const YamlValue& v, Scenario& s) {
   if (q.is_map()) {
     // q0 = q_d(t0) + offset: a start at a known distance from a trajectory
     q.allow_keys({"trajectory", "time", "offset"});
-    std::shared_ptr<WaypointTrajectory> trajectory = find_trajectory(q.get("trajectory"), s);
-    const double t0 = q.has("time") ? q.get("time").number() : trajectory->times().front();
+    std::shared_ptr<Reference> trajectory = find_trajectory(q.get("trajectory"), s);
+    const double t0 = q.has("time") ? q.get("time").number()
+                                    : s.joint_trajectory_start.at(q.get("trajectory").text());
     Eigen::VectorXd x(n), xd(n), xdd(n);
     trajectory->evaluate(t0, x, xd, xdd);
     s.q0 = x;
@@ -436,8 +608,8 @@ Scenario read_document(const YamlValue& root, const std::string& source,
   s.name = fs::path(source).stem().string();
   if (s.name.empty() || source == "<string>") s.name = "scenario";
   root.require_map("a map of scenario settings (robot, stack, initial, simulation, ...)");
-  root.allow_keys({"name", "description", "robot", "trajectories", "stack", "controller", "initial",
-                   "simulation"});
+  root.allow_keys({"name", "description", "robot", "frame_trajectories", "trajectories", "stack",
+                   "controller", "initial", "simulation", "metrics"});
   if (auto n = root.find("name")) {
     s.name = n->text();
     if (s.name.empty() || s.name.find('/') != std::string::npos)
@@ -448,10 +620,24 @@ Scenario read_document(const YamlValue& root, const std::string& source,
   read_robot(root.get("robot"), base_directory, s);
   const int n = s.model->dof();
 
+  if (auto f = root.find("frame_trajectories")) {
+    f->require_map("named frame trajectories (a map name: {orientation, position})");
+    for (const std::string& name : f->keys())
+      s.frame_trajectories[name] = read_frame_trajectory(f->get(name));
+  }
   if (auto t = root.find("trajectories")) {
-    t->require_map("named joint trajectories (a map name: {times, waypoints})");
-    for (const std::string& name : t->keys())
-      s.trajectories[name] = read_waypoints(t->get(name), n, "one per joint");
+    t->require_map("named joint trajectories (a map name: {times, waypoints} or name: {ik: ...})");
+    for (const std::string& name : t->keys()) {
+      const YamlValue entry = t->get(name);
+      if (entry.is_map() && entry.has("ik")) {
+        entry.allow_keys({"ik"});
+        read_ik_trajectory(name, entry.get("ik"), s);
+        continue;
+      }
+      s.trajectories[name] = read_waypoints(entry, n, "one per joint");
+      s.joint_trajectories[name] = s.trajectories[name];
+      s.joint_trajectory_start[name] = s.trajectories[name]->times().front();
+    }
   }
   // the controller section is read before the stack so that errors about the
   // controller choice come first; the stack does not depend on it
@@ -459,6 +645,7 @@ Scenario read_document(const YamlValue& root, const std::string& source,
   read_stack(root.get("stack"), s);
   read_initial(root.get("initial"), s);
   read_simulation(root.get("simulation"), s);
+  if (auto m = root.find("metrics")) read_metrics(*m, s);
 
   const int m = s.task_dimension();
   if (m < n)

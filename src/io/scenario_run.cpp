@@ -1,9 +1,12 @@
 #include "hitrack/io/scenario_run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
 #include "hitrack/hierarchy.hpp"
+#include "hitrack/math/orientation_error.hpp"
+#include "hitrack/tasks/gated_task.hpp"
 
 namespace hitrack {
 
@@ -63,6 +66,89 @@ void TaskStatisticsTracker::observe(const TrackingController& controller) {
   ++observed_;
 }
 
+RunMetricsTracker::RunMetricsTracker(const Scenario& scenario, const TrackingController& controller)
+    : scenario_(scenario), dt_(scenario.simulation.dt) {
+  metrics_.enabled = scenario.metrics.enabled;
+  for (int i = 0; i < static_cast<int>(controller.stack().size()); ++i)
+    if (const auto* g = dynamic_cast<const GatedTask*>(controller.stack()[i].task.get())) {
+      gated_index_.push_back(i);
+      GateStatistics s;
+      s.task = g->name();
+      metrics_.gates.push_back(s);
+      last_switches_.push_back(0);
+    }
+  tau_previous_.setZero(controller.model().dof());
+}
+
+void RunMetricsTracker::sample(ErrorNormStatistics& s, double t, double value) {
+  // the step nearest to 1 s and to 3 s (the first at or after, within dt/2)
+  const double half = 0.5 * dt_;
+  if (std::isnan(s.at_1s) && t >= 1.0 - half) s.at_1s = value;
+  if (std::isnan(s.at_3s) && t >= 3.0 - half) s.at_3s = value;
+  if (t >= 3.0 - half && !(s.max_after_3s >= value)) s.max_after_3s = value;
+  s.final = value;
+}
+
+void RunMetricsTracker::observe(double t, const Eigen::VectorXd& q,
+                                const TrackingController& controller) {
+  const RobotModel& model = controller.model();
+  const Eigen::VectorXd& tau = controller.diagnostics().tau;
+  // gate switches at this step and the torque jump they cause
+  bool switched = false;
+  for (std::size_t k = 0; k < gated_index_.size(); ++k) {
+    const auto& g = static_cast<const GatedTask&>(*controller.stack()[gated_index_[k]].task);
+    GateStatistics& s = metrics_.gates[k];
+    if (g.switch_count() != last_switches_[k]) {
+      s.switches += g.switch_count() - last_switches_[k];
+      last_switches_[k] = g.switch_count();
+      switched = true;
+      if (has_previous_ && tau.size() == tau_previous_.size()) {
+        const double jump = (tau - tau_previous_).cwiseAbs().maxCoeff();
+        if (!(s.max_tau_jump >= jump)) {
+          s.max_tau_jump = jump;
+          s.max_tau_jump_time = t;
+        }
+      }
+    }
+  }
+  if (has_previous_ && tau.size() == tau_previous_.size()) {
+    const double jump = (tau - tau_previous_).cwiseAbs().maxCoeff();
+    if (switched) {
+      if (!(metrics_.max_tau_jump_at_switch >= jump)) metrics_.max_tau_jump_at_switch = jump;
+    } else if (jump > metrics_.max_tau_jump_elsewhere) {
+      metrics_.max_tau_jump_elsewhere = jump;
+    }
+  }
+  if (tau.size() == tau_previous_.size()) {
+    tau_previous_ = tau;
+    has_previous_ = true;
+  }
+  // joint limits
+  for (int j = 0; j < model.dof(); ++j) {
+    const double margin =
+        std::min(q[j] - model.position_lower()[j], model.position_upper()[j] - q[j]);
+    if (margin < metrics_.min_joint_limit_margin) {
+      metrics_.min_joint_limit_margin = margin;
+      metrics_.min_margin_joint = j;
+      metrics_.min_margin_time = t;
+    }
+  }
+  if (!metrics_.enabled) return;
+  // e_O, e_p against the frame path; the controller's model was updated at q
+  const MetricsSpec& spec = scenario_.metrics;
+  const FrameKinematics& frame = model.frame(spec.frame_index);
+  spec.path->evaluate(t, desired_);
+  sample(metrics_.e_O, t, orientation_error(frame.pose.linear(), desired_.rotation).norm());
+  sample(metrics_.e_p, t, (frame.pose.translation() - desired_.position).norm());
+  if (spec.posture_task >= 0) {
+    const StackLayout& layout = controller.layout();
+    const ControllerDiagnostics& d = controller.diagnostics();
+    if (d.x_desired.size() == layout.total)
+      sample(metrics_.e_q, t,
+             (q - d.x_desired.segment(layout.offsets[spec.posture_task], model.dof())).norm());
+  }
+}
+
 RunOutcome run_scenario(const Scenario& scenario, const RunOptions& options) {
   std::unique_ptr<TrackingController> controller = make_controller(scenario, options.controller);
   std::unique_ptr<Plant> plant = make_plant(scenario);
@@ -82,11 +168,13 @@ RunOutcome run_scenario(const Scenario& scenario, const RunOptions& options) {
   }
 
   TaskStatisticsTracker tracker(*controller, out.svd_threshold);
+  RunMetricsTracker metrics(scenario, *controller);
   const StepObserver& user = options.observer;
-  StepObserver observer = [&tracker, &user](double t, const Eigen::VectorXd& q,
-                                            const Eigen::VectorXd& qd,
-                                            const TrackingController& c) {
+  StepObserver observer = [&tracker, &metrics, &user](double t, const Eigen::VectorXd& q,
+                                                      const Eigen::VectorXd& qd,
+                                                      const TrackingController& c) {
     tracker.observe(c);
+    metrics.observe(t, q, c);
     if (user) user(t, q, qd, c);
   };
   const auto start = std::chrono::steady_clock::now();
@@ -94,6 +182,7 @@ RunOutcome run_scenario(const Scenario& scenario, const RunOptions& options) {
   out.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out.tasks = tracker.statistics();
+  out.metrics = metrics.metrics();
   return out;
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "hitrack/io/scenario.hpp"
+#include "hitrack/reference/frame_trajectory.hpp"
 #include "hitrack/sim/simulator.hpp"
 
 namespace hitrack {
@@ -47,6 +48,58 @@ class TaskStatisticsTracker {
   long observed_ = 0;
 };
 
+/// One chart-free error norm of Fig. 7 sampled over a run (NaN where not reached).
+struct ErrorNormStatistics {
+  double at_1s = std::numeric_limits<double>::quiet_NaN();
+  double at_3s = std::numeric_limits<double>::quiet_NaN();
+  double final = std::numeric_limits<double>::quiet_NaN();
+  double max_after_3s = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// The switches of one gated task (β or b of Section VII).
+struct GateStatistics {
+  std::string task;
+  int switches = 0;
+  /// Largest max_j |τ_j(t_k) − τ_j(t_{k−1})| over the steps at which this
+  /// gate switched (Nm), and when; NaN while it never switched.
+  double max_tau_jump = std::numeric_limits<double>::quiet_NaN();
+  double max_tau_jump_time = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// Chart-free errors (scenario `metrics`), gate switches and joint-limit margin.
+struct RunMetrics {
+  bool enabled = false;               // a `metrics` section was given
+  ErrorNormStatistics e_O, e_p, e_q;  // e_q NaN without a posture task
+  std::vector<GateStatistics> gates;  // one per gated task, in stack order
+  /// Largest torque jump at any switch, and the largest between two steps
+  /// without a switch (for comparison).
+  double max_tau_jump_at_switch = std::numeric_limits<double>::quiet_NaN();
+  double max_tau_jump_elsewhere = 0.0;
+  /// Smallest distance of q to a joint limit over the run (rad), which joint, when.
+  double min_joint_limit_margin = std::numeric_limits<double>::infinity();
+  int min_margin_joint = -1;
+  double min_margin_time = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// Accumulates RunMetrics step by step (setup allocates; observe() does not).
+class RunMetricsTracker {
+ public:
+  RunMetricsTracker(const Scenario& scenario, const TrackingController& controller);
+  void observe(double t, const Eigen::VectorXd& q, const TrackingController& controller);
+  const RunMetrics& metrics() const { return metrics_; }
+
+ private:
+  void sample(ErrorNormStatistics& s, double t, double value);
+  const Scenario& scenario_;
+  RunMetrics metrics_;
+  std::vector<int> gated_index_;  // stack indices of the gated tasks
+  std::vector<int> last_switches_;
+  Eigen::VectorXd tau_previous_;
+  bool has_previous_ = false;
+  double dt_;
+  FrameSample desired_;
+};
+
 struct RunOptions {
   /// Replaces the scenario's controller name if non-empty.
   std::string controller;
@@ -63,6 +116,7 @@ struct RunOutcome {
   SimulationResult simulation;
   /// In stack order.
   std::vector<TaskStatistics> tasks;
+  RunMetrics metrics;
   /// The scenario's and the controller's setup remarks.
   std::vector<std::string> warnings;
   double wall_seconds = 0.0;
