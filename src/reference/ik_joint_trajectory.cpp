@@ -30,6 +30,8 @@ class IkLaw {
   }
 
   // q̇ at (q, t); with feedforward = false only the error correction (static solve).
+  // (static solve: gain 1 for the pose, a tenth for the posture, so the
+  // null-space steps do not overshoot)
   Eigen::VectorXd velocity(const Eigen::VectorXd& q, double t, double gain, bool feedforward,
                            double* position_error = nullptr, double* orientation_error = nullptr) {
     const int n = model_->dof();
@@ -53,7 +55,7 @@ class IkLaw {
       u.head<3>() += d.velocity;
       u.segment<3>(3) += d.angular_velocity;
     }
-    u.tail(n) = settings_.posture_gain * (posture_ - q);
+    u.tail(n) = (feedforward ? settings_.posture_gain : 0.1) * (posture_ - q);
     const StackDecomposition& r = hierarchy_.result();
     const Eigen::VectorXd w = r.T.triangularView<Eigen::UnitLower>().solve(u);
     return r.jbar_pinv * w;
@@ -100,12 +102,15 @@ IkTrajectoryResult generate_ik_trajectory(const RobotModel& model, const std::st
   IkLaw law(model, frame, path, posture, s);
   IkTrajectoryResult result;
 
-  // static solve at t₀: Gauss–Newton steps q ← q + J̄⁺T⁻¹[e; K_q(q_rest − q)/1]
+  // static solve at t₀: Gauss–Newton steps q ← q + J̄⁺T⁻¹[e; K_q(q_rest − q)],
+  // each at most 0.2 rad (far from the solution the linearisation misleads)
   Eigen::VectorXd q = seed;
   double ep = 0, eo = 0;
   for (int i = 0; i < s.static_iterations; ++i) {
-    const Eigen::VectorXd step = law.velocity(q, s.start_time, 1.0, false, &ep, &eo);
+    Eigen::VectorXd step = law.velocity(q, s.start_time, 1.0, false, &ep, &eo);
     if (ep < 1e-13 && eo < 1e-13) break;
+    const double largest = step.cwiseAbs().maxCoeff();
+    if (largest > 0.2) step *= 0.2 / largest;
     q += step;
   }
   law.velocity(q, s.start_time, 1.0, false, &ep, &eo);

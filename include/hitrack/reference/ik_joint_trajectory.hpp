@@ -37,7 +37,7 @@ struct IkTrajectorySettings {
   double posture_gain = 5.0;      // K_q, 1/s
   double svd_threshold = 1e-3;    // ε of the velocity-level hierarchy
   bool inertia_weighted = false;  // metric M instead of E
-  int static_iterations = 200;    // Gauss–Newton steps at t₀
+  int static_iterations = 500;    // Gauss–Newton steps at t₀
 };
 
 struct IkTrajectoryResult {
