@@ -212,7 +212,7 @@ TEST_P(EachRobot, HasTheJointsAndFramesOfTheKdlModel) {
 TEST_P(EachRobot, EqualsTheKdlModel) {
   std::mt19937 rng(17);
   const int n = native->dof();
-  double worst = 0.0;
+  double worst_dynamics = 0.0, worst_frames = 0.0;
   for (int trial = 0; trial < 50; ++trial) {
     const Eigen::VectorXd q = random_position(rng, *native), qd = random_vector(rng, n);
     native->update(q, qd);
@@ -223,7 +223,7 @@ TEST_P(EachRobot, EqualsTheKdlModel) {
                              relative_error(native->coriolis() * qd, kdl->coriolis() * qd),
                              relative_error(native->gravity(), kdl->gravity())};
     for (double e : errors) EXPECT_LT(e, 1e-10);
-    for (double e : errors) worst = std::max(worst, e);
+    for (double e : errors) worst_dynamics = std::max(worst_dynamics, e);
     for (int f = 0; f < native->frame_count(); ++f) {
       SCOPED_TRACE(native->frame_name(f));
       const FrameKinematics& a = native->frame(f);
@@ -232,12 +232,11 @@ TEST_P(EachRobot, EqualsTheKdlModel) {
                                      relative_error(a.jacobian, b.jacobian),
                                      relative_error(a.jacobian_dot, b.jacobian_dot)};
       for (double e : frame_errors) EXPECT_LT(e, 1e-10);
-      for (double e : frame_errors) worst = std::max(worst, e);
+      for (double e : frame_errors) worst_frames = std::max(worst_frames, e);
     }
   }
-  RecordProperty("max_relative_error_vs_kdl", std::to_string(worst));
-  std::printf("[ native vs KDL ] %s: largest relative error %.2e\n", GetParam().name.c_str(),
-              worst);
+  std::printf("[ native vs KDL ] %s: largest relative error M/C/Cq̇/g %.2e, poses/J/J̇ %.2e\n",
+              GetParam().name.c_str(), worst_dynamics, worst_frames);
 }
 
 // M, C q̇ + g, g, and the pose and Jacobian of every frame MuJoCo has as a body,
@@ -246,7 +245,7 @@ TEST_P(EachRobot, EqualsMujoco) {
   MujocoModelEvaluator mujoco(path(), native->joint_names(), "base", gravity);
   std::mt19937 rng(23);
   const int n = native->dof();
-  double worst = 0.0;
+  double worst_dynamics = 0.0, worst_frames = 0.0;
   int bodies_compared = 0;
   for (int trial = 0; trial < 30; ++trial) {
     const Eigen::VectorXd q = random_position(rng, *native), qd = random_vector(rng, n);
@@ -258,7 +257,7 @@ TEST_P(EachRobot, EqualsMujoco) {
         relative_error(native->coriolis() * qd + native->gravity(), mujoco.bias()),
         relative_error(native->gravity(), mujoco.gravity())};
     for (double e : errors) EXPECT_LT(e, 1e-9);
-    for (double e : errors) worst = std::max(worst, e);
+    for (double e : errors) worst_dynamics = std::max(worst_dynamics, e);
     for (int f = 0; f < native->frame_count(); ++f) {
       if (!mujoco.has_body(native->frame_name(f))) continue;
       SCOPED_TRACE(native->frame_name(f));
@@ -269,12 +268,12 @@ TEST_P(EachRobot, EqualsMujoco) {
       const double frame_errors[] = {relative_error(native->frame(f).pose.matrix(), pose.matrix()),
                                      relative_error(native->frame(f).jacobian, jacobian)};
       for (double e : frame_errors) EXPECT_LT(e, 1e-9);
-      for (double e : frame_errors) worst = std::max(worst, e);
+      for (double e : frame_errors) worst_frames = std::max(worst_frames, e);
     }
   }
   EXPECT_GT(bodies_compared, 0);
-  std::printf("[ native vs MuJoCo ] %s: largest relative error %.2e\n", GetParam().name.c_str(),
-              worst);
+  std::printf("[ native vs MuJoCo ] %s: largest relative error M/bias/g %.2e, poses/J %.2e\n",
+              GetParam().name.c_str(), worst_dynamics, worst_frames);
 }
 
 // Ṁ = C + Cᵀ with Ṁ by central differences along q̇; C(q, v) w = C(q, w) v.

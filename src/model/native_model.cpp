@@ -395,8 +395,10 @@ void NativeModel::compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
       s.motion_subspace << z, position.cross(z);
     }
     s.position = position;
+    // Ṡ_k = V_k × S_k = V_{k−1} × S_k (S_k × S_k = 0); the parent's twist keeps
+    // Ṡ_1 exactly zero
+    s.motion_subspace_rate = spatial::cross_motion(parent_twist, s.motion_subspace);
     s.twist = parent_twist + qd(k) * s.motion_subspace;
-    s.motion_subspace_rate = spatial::cross_motion(s.twist, s.motion_subspace);
 
     // I_k about the world origin
     const Eigen::Vector3d c = position + s.rotation * b.com;

@@ -20,7 +20,7 @@
 //               lies on the joint axis)
 //   S_k         joint motion subspace: revolute [z_k; p_k × z_k], prismatic [0; z_k]
 //   V_k         = V_{k−1} + S_k q̇_k   (body twist)
-//   Ṡ_k         = V_k × S_k            (S_k is fixed in body k)
+//   Ṡ_k         = V_k × S_k = V_{k−1} × S_k   (S_k is fixed in bodies k and k−1)
 //   I_k, İ_k    spatial inertia and its rate (spatial.hpp), μ_k = I_k V_k
 //
 // then one backward pass sums the composites I^c_k = Σ_{i≥k} I_i, İ^c_k, μ^c_k.
