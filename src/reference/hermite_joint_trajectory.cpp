@@ -67,7 +67,7 @@ void HermiteJointTrajectory::evaluate(double t, Eigen::Ref<Eigen::VectorXd> x,
     const double c3 = (20 * d - (8 * v1[j] + 12 * v0[j]) * h - (3 * a0[j] - a1[j]) * h2) / (2 * h3);
     const double c4 =
         (-30 * d + (14 * v1[j] + 16 * v0[j]) * h + (3 * a0[j] - 2 * a1[j]) * h2) / (2 * h4);
-    const double c5 = (12 * d - 6 * (v1[j] + v0[j]) * h - (a1[j] - a0[j]) * h2) / (2 * h5);
+    const double c5 = (12 * d - 6 * (v1[j] + v0[j]) * h + (a1[j] - a0[j]) * h2) / (2 * h5);
     x[j] = c0 + tau * (c1 + tau * (c2 + tau * (c3 + tau * (c4 + tau * c5))));
     xd[j] = c1 + tau * (2 * c2 + tau * (3 * c3 + tau * (4 * c4 + tau * 5 * c5)));
     xdd[j] = 2 * c2 + tau * (6 * c3 + tau * (12 * c4 + tau * 20 * c5));

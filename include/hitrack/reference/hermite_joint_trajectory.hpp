@@ -11,7 +11,7 @@
 // Σ c_j τ^j with c_0 = q_k, c_1 = q̇_k, c_2 = q̈_k/2 and
 //   c_3 = (20Δ − (8q̇_{k+1} + 12q̇_k)h − (3q̈_k − q̈_{k+1})h²) / (2h³)
 //   c_4 = (−30Δ + (14q̇_{k+1} + 16q̇_k)h + (3q̈_k − 2q̈_{k+1})h²) / (2h⁴)
-//   c_5 = (12Δ − 6(q̇_{k+1} + q̇_k)h − (q̈_{k+1} − q̈_k)h²) / (2h⁵)
+//   c_5 = (12Δ − 6(q̇_{k+1} + q̇_k)h + (q̈_{k+1} − q̈_k)h²) / (2h⁵)
 // Before t_0 and after the last time it holds the end sample's q with zero rates.
 #include <vector>
 #include "hitrack/reference/reference.hpp"
