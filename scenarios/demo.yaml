@@ -20,3 +20,25 @@ runs:
     panel: "d"
     expect_completed: true
     note: "The joint task is the backup coordinates: the whole trajectory is tracked."
+  - file: fig4d_mujoco.yaml
+    title: "Proposed, as (d), on the URDF model with MuJoCo as the plant"
+    figure: "4"
+    panel: "d'"
+    expect_completed: true
+    note: "The controller's model comes from robots/planar2r.urdf through KDL; the plant is MuJoCo loading the same URDF."
+  - file: fig6.yaml
+    title: "Proposed: orientation through two Euler charts, circle through four charts, posture (iiwa 14, m = 17)"
+    figure: "6/7"
+    panel: "model"
+    expect_completed: true
+    note: "q_d from hierarchical IK, every reference mapped from it: e_O, e_p and e_q fall below 1e-3 by t = 3 s and stay there through every β and b switch."
+  - file: fig6_mujoco.yaml
+    title: "As fig6, with MuJoCo (same URDF) as the plant"
+    figure: "6/7"
+    panel: "mujoco"
+    expect_completed: true
+  - file: fig6_panda.yaml
+    title: "As fig6, on the Franka Emika Panda"
+    figure: "6/7"
+    panel: "panda"
+    expect_completed: true
