@@ -1,0 +1,97 @@
+#pragma once
+// Loading a URDF into MuJoCo (2.2.2) the way hitrack needs it, and evaluating
+// MuJoCo's rigid-body dynamics at a state (what `hitrack model-check` compares
+// the URDF/KDL model with).
+//
+// MuJoCo parses the URDF itself, so it is an independent reading of the file.
+// Before it does, the text is adjusted (urdf_for_mujoco):
+//   - a <mujoco><compiler .../></mujoco> block (MuJoCo's URDF extension) is
+//     added, or completed if the URDF has one: fusestatic="false" always (fixed
+//     links such as `ee` must stay bodies, their frames are needed), and unless
+//     the URDF sets them, discardvisual="true", inertiafromgeom="false" (masses
+//     come from <inertial> only) and balanceinertia="false" (inertias are not
+//     altered). Whatever the URDF's own block sets stays in force, which is what
+//     model-check is there to catch;
+//   - <visual> elements are removed, and <collision> elements unless contacts
+//     are asked for, so that mesh files need not be found.
+// After loading: no joint damping, friction loss or armature, and neither joint
+// limits nor contacts as constraints, unless MujocoOptions asks for them.
+//
+// MuJoCo types stay out of this header (the library links MuJoCo privately).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "hitrack/model/kdl_model.hpp"    // LinkInertia
+#include "hitrack/model/robot_model.hpp"  // Matrix6Xd
+
+namespace hitrack {
+
+struct MujocoOptions {
+  /// Keep <collision> geometry and MuJoCo's contact constraints.
+  bool contacts = false;
+  /// Enforce the URDF's joint ranges as MuJoCo limit constraints.
+  bool joint_limits = false;
+  /// Keep the URDF's <dynamics damping friction> (MuJoCo damping, friction loss).
+  bool joint_dynamics = false;
+};
+
+/// The URDF text handed to MuJoCo (see the header comment). Throws
+/// std::invalid_argument, naming `source`, if the text is not an XML document
+/// whose root element is <robot>.
+std::string urdf_for_mujoco(const std::string& urdf_xml, const MujocoOptions& options,
+                            const std::string& source);
+
+/// MuJoCo's M, C q̇ + g, g and body kinematics for the joints of a model, in the
+/// model's joint order and the base frame.
+class MujocoModelEvaluator {
+ public:
+  /// \param joint_names  the model's joints, in its order; MuJoCo must have exactly
+  ///                     these (hinge or slide) joints.
+  /// \param base         the link whose frame is "world" for poses, Jacobians and
+  ///                     `gravity`; it must be fixed to the URDF's root.
+  /// \param gravity      gravitational acceleration in the base frame, m/s².
+  /// Throws std::invalid_argument / std::runtime_error naming the file.
+  MujocoModelEvaluator(const std::string& urdf_path, const std::vector<std::string>& joint_names,
+                       const std::string& base,
+                       const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81));
+  ~MujocoModelEvaluator();
+  MujocoModelEvaluator(const MujocoModelEvaluator&) = delete;
+  MujocoModelEvaluator& operator=(const MujocoModelEvaluator&) = delete;
+
+  int dof() const;
+  /// Evaluates MuJoCo at (q, q̇) (sizes dof()).
+  void evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
+                const Eigen::Ref<const Eigen::VectorXd>& qd);
+  /// M(q) from mj_fullM, n×n.
+  const Eigen::MatrixXd& inertia() const { return inertia_; }
+  /// C(q, q̇) q̇ + g(q): MuJoCo's qfrc_bias, size n.
+  const Eigen::VectorXd& bias() const { return bias_; }
+  /// g(q): qfrc_bias at q̇ = 0, size n.
+  const Eigen::VectorXd& gravity() const { return gravity_; }
+
+  bool has_body(const std::string& name) const;
+  /// Pose (base ← body) and 6×n Jacobian (linear rows first, base coordinates,
+  /// the model's joint order) of a body's frame at the last evaluate().
+  /// Throws std::invalid_argument for an unknown body.
+  void body_kinematics(const std::string& body, Eigen::Isometry3d& pose, Matrix6Xd& jacobian) const;
+  /// MuJoCo's compiled inertia of a body plus the bodies welded to it without a
+  /// joint (as KdlModel lumps fixed links), in the body frame.
+  LinkInertia body_inertia(const std::string& body) const;
+  /// Sum of the masses of the bodies that move (kg).
+  double moving_mass() const;
+  /// The names of the compiler attributes that the URDF's own <mujoco> block sets.
+  const std::vector<std::string>& urdf_compiler_attributes() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  Eigen::MatrixXd inertia_;
+  Eigen::VectorXd bias_, gravity_;
+};
+
+}  // namespace hitrack

@@ -1,0 +1,71 @@
+#pragma once
+// A Plant simulated by MuJoCo (2.2.2) from the same URDF the controller's model
+// reads: an independent simulator for the closed loop.
+//
+// MuJoCo parses the URDF itself (see mujoco_model.hpp for how the text is
+// adjusted first: fixed links kept as bodies, inertias as written). The time
+// step is dt; τ is applied as generalized forces (qfrc_applied) on the model's
+// joints, mapped by name to MuJoCo's qpos/qvel addresses, so the state is read
+// back in the model's joint order. No joint damping, friction, armature, joint
+// limits or contacts unless MujocoOptions asks for them.
+//
+// Integrators: Integrator::Euler is MuJoCo's Euler, which is semi-implicit
+// (q̇ is advanced first and q with the new q̇); it differs from ModelPlant's
+// explicit Euler at O(dt²) per step. Integrator::RK4 is MuJoCo's classical RK4
+// (mjINT_RK4), the same scheme as ModelPlant's.
+//
+// When MuJoCo finds the state or acceleration non-finite or huge it resets its
+// data; the plant reports that as a non-finite state (q and q̇ become NaN and
+// stay so until reset()) instead of silently restarting from the home pose.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hitrack/sim/mujoco_model.hpp"
+#include "hitrack/sim/plant.hpp"
+
+namespace hitrack {
+
+class MujocoPlant final : public Plant {
+ public:
+  /// \param joint_names  the controller model's joints, in its order (e.g.
+  ///                     RobotModel::joint_names()); MuJoCo must have exactly these.
+  /// \param dt           the time step, s (> 0).
+  /// \param gravity      gravitational acceleration in the URDF's root frame, m/s².
+  /// Throws std::invalid_argument / std::runtime_error naming the file and what is
+  /// wrong (unreadable URDF, MuJoCo's compiler error, a missing or extra joint).
+  MujocoPlant(const std::string& urdf_path, const std::vector<std::string>& joint_names,
+              Integrator integrator, double dt,
+              const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81),
+              const MujocoOptions& options = {});
+  ~MujocoPlant() override;
+  MujocoPlant(const MujocoPlant&) = delete;
+  MujocoPlant& operator=(const MujocoPlant&) = delete;
+
+  int dof() const override { return static_cast<int>(q_.size()); }
+  std::string name() const override { return "mujoco"; }
+  /// Throws std::invalid_argument for wrong sizes.
+  void reset(const Eigen::Ref<const Eigen::VectorXd>& q,
+             const Eigen::Ref<const Eigen::VectorXd>& qd) override;
+  /// One MuJoCo step of length dt under generalized forces τ (size dof()). No
+  /// allocation, no throw.
+  void step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) override;
+  const Eigen::VectorXd& q() const override { return q_; }
+  const Eigen::VectorXd& qd() const override { return qd_; }
+
+  /// Simulated time since reset(), s.
+  double time() const;
+  Integrator integrator() const { return integrator_; }
+
+ private:
+  struct Impl;
+  void read_state();
+  std::unique_ptr<Impl> impl_;
+  Integrator integrator_;
+  Eigen::VectorXd q_, qd_;
+};
+
+}  // namespace hitrack
