@@ -48,7 +48,10 @@ void control_step(benchmark::State& state, const std::string& scenario) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(control_step, fig4d_total, std::string("fig4d"))->Name("BM_ControlStep/fig4d/total");
-BENCHMARK_CAPTURE(control_step, fig4c_total, std::string("fig4c"))->Name("BM_ControlStep/fig4c/total");
+BENCHMARK_CAPTURE(control_step, fig4d_total, std::string("fig4d"))
+    ->Name("BM_ControlStep/fig4d/total");
+BENCHMARK_CAPTURE(control_step, fig4c_total, std::string("fig4c"))
+    ->Name("BM_ControlStep/fig4c/total");
 // the [13] baseline up to its singular stop (square stack, m = n = 2)
-BENCHMARK_CAPTURE(control_step, fig4b_total, std::string("fig4b"))->Name("BM_ControlStep/fig4b_baseline/total");
+BENCHMARK_CAPTURE(control_step, fig4b_total, std::string("fig4b"))
+    ->Name("BM_ControlStep/fig4b_baseline/total");

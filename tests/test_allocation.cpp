@@ -47,8 +47,8 @@ std::unique_ptr<TrackingController> fig4d(const std::string& controller, bool wi
       std::vector<Eigen::VectorXd>{Eigen::Vector2d(-0.1, 1.2), Eigen::Vector2d(0.5, 0.0),
                                    Eigen::Vector2d(0.5, 0.0), Eigen::Vector2d(-0.1, 1.2)});
   auto tip = std::make_shared<PositionTask>("tip", *arm, "ee", std::vector<int>{0, 1});
-  std::vector<StackEntry> stack{{tip, std::make_shared<TaskMappedReference>(*arm, *tip, qref),
-                                 TaskGains::defaults(2)}};
+  std::vector<StackEntry> stack{
+      {tip, std::make_shared<TaskMappedReference>(*arm, *tip, qref), TaskGains::defaults(2)}};
   if (with_joint_task)
     stack.push_back({std::make_shared<JointTask>("q", *arm), qref, TaskGains::defaults(2)});
   ControllerSettings settings;

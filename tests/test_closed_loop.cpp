@@ -31,7 +31,8 @@ Fixture make_setup(ControlLaw law) {
   tip->update(*s.arm, 0);
   const Eigen::Vector2d p0 = tip->value();
   auto tip_ref = std::make_shared<WaypointTrajectory>(
-      std::vector<double>{0.0, 1.0}, std::vector<Eigen::VectorXd>{p0, p0 + Eigen::Vector2d(-0.1, 0.05)});
+      std::vector<double>{0.0, 1.0},
+      std::vector<Eigen::VectorXd>{p0, p0 + Eigen::Vector2d(-0.1, 0.05)});
   auto q_ref = std::make_shared<ConstantReference>(Eigen::Vector3d(0.2, 0.7, 0.5));
   std::vector<StackEntry> stack{{tip, tip_ref, TaskGains::defaults(2)},
                                 {joints, q_ref, TaskGains::defaults(3)}};
@@ -60,9 +61,9 @@ TEST_P(ClosedLoop, SlidingVariableEnergyDecaysAtTheDampingRate) {
   st.dt = 1e-4;
   st.duration = 0.4;
   std::vector<std::pair<double, double>> V;
-  auto res = simulate(*s.controller, plant, st, [&](double t, const auto&, const auto&, const auto& c) {
-    V.emplace_back(t, lyapunov(c));
-  });
+  auto res = simulate(
+      *s.controller, plant, st,
+      [&](double t, const auto&, const auto&, const auto& c) { V.emplace_back(t, lyapunov(c)); });
   ASSERT_TRUE(res.completed) << res.stop_reason;
   ASSERT_GT(V.front().second, 1e-3);
   for (const auto& [t, v] : V) {
@@ -90,11 +91,12 @@ TEST_P(ClosedLoop, WithZeroInitialSlidingVariableTheDeviationIsFirstOrderInDt) {
     st.dt = dt;
     st.duration = 0.5;
     double ms = 0.0, me = 0.0;
-    auto res = simulate(*s.controller, plant, st, [&](double t, const auto&, const auto&, const auto& c) {
-      if (t == 0.0) EXPECT_LT(c.diagnostics().s.norm(), 1e-12);
-      ms = std::max(ms, c.diagnostics().s.norm());
-      me = std::max(me, c.diagnostics().error.head(2).norm());
-    });
+    auto res =
+        simulate(*s.controller, plant, st, [&](double t, const auto&, const auto&, const auto& c) {
+          if (t == 0.0) EXPECT_LT(c.diagnostics().s.norm(), 1e-12);
+          ms = std::max(ms, c.diagnostics().s.norm());
+          me = std::max(me, c.diagnostics().error.head(2).norm());
+        });
     ASSERT_TRUE(res.completed);
     max_s.push_back(ms);
     max_e.push_back(me);
@@ -119,25 +121,29 @@ TEST_P(ClosedLoop, TopTaskErrorFollowsTheFirstOrderLaw) {
   const Eigen::Vector2d target = tip->value() + Eigen::Vector2d(0.01, -0.02);
   std::vector<StackEntry> stack{
       {tip, std::make_shared<ConstantReference>(target), TaskGains::defaults(2)},
-      {joints, std::make_shared<ConstantReference>(Eigen::Vector3d(0.2, 0.7, 0.5)), TaskGains::defaults(3)}};
+      {joints, std::make_shared<ConstantReference>(Eigen::Vector3d(0.2, 0.7, 0.5)),
+       TaskGains::defaults(3)}};
   ControllerSettings cs;
   cs.law = GetParam();
   auto controller = make_hierarchical_tracker(arm, std::move(stack), cs);
   Eigen::VectorXd tau(3);
   controller->step(0.0, q0, Eigen::Vector3d::Zero(), tau);
-  const Eigen::VectorXd qd0 = controller->decomposition().result().jbar_pinv * controller->diagnostics().v_r;
+  const Eigen::VectorXd qd0 =
+      controller->decomposition().result().jbar_pinv * controller->diagnostics().v_r;
   ModelPlant plant(*arm, Integrator::RK4);
   plant.reset(q0, qd0);
   SimulationSettings st;
   st.dt = 1e-5;  // the zero-order hold perturbs s, hence x̃, by O(dt)
   st.duration = 0.05;
   const double e0 = 0.01 * std::sqrt(5.0);
-  auto res = simulate(*controller, plant, st, [&](double t, const auto&, const auto&, const auto& c) {
-    const double e = c.diagnostics().error.head(2).norm();
-    EXPECT_NEAR(e, e0 * std::exp(-100.0 * t), 2e-3 * e0) << "t = " << t;
-  });
+  auto res =
+      simulate(*controller, plant, st, [&](double t, const auto&, const auto&, const auto& c) {
+        const double e = c.diagnostics().error.head(2).norm();
+        EXPECT_NEAR(e, e0 * std::exp(-100.0 * t), 2e-3 * e0) << "t = " << t;
+      });
   ASSERT_TRUE(res.completed);
 }
 
-INSTANTIATE_TEST_SUITE_P(Laws, ClosedLoop, ::testing::Values(ControlLaw::Decoupled, ControlLaw::Feedforward),
+INSTANTIATE_TEST_SUITE_P(Laws, ClosedLoop,
+                         ::testing::Values(ControlLaw::Decoupled, ControlLaw::Feedforward),
                          [](const auto& info) { return std::string(to_string(info.param)); });

@@ -14,15 +14,16 @@ namespace {
 
 struct Fig4Run {
   RunOutcome outcome;
-  double max_error_after_1s = 0.0;       // ‖x̃₁‖ once the initial error has decayed
-  double max_error_after_singular = 0.0; // ‖x̃₁‖ from t = 2 s (the stretched pose) on
-  double max_joint_error_after_1s = 0.0; // ‖q − q_d‖
+  double max_error_after_1s = 0.0;        // ‖x̃₁‖ once the initial error has decayed
+  double max_error_after_singular = 0.0;  // ‖x̃₁‖ from t = 2 s (the stretched pose) on
+  double max_joint_error_after_1s = 0.0;  // ‖q − q_d‖
   Eigen::VectorXd q_final, q_desired_final;
   int min_rank_task1 = 99;
 };
 
 Fig4Run run(const std::string& name) {
-  const Scenario s = load_scenario(std::string(HITRACK_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+  const Scenario s =
+      load_scenario(std::string(HITRACK_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
   Fig4Run r;
   RunOptions options;
   options.observer = [&](double t, const Eigen::VectorXd& q, const Eigen::VectorXd&,
@@ -88,7 +89,20 @@ TEST(Fig4, CartesianThenJointTracksTheWholeTrajectory) {
   EXPECT_LT(r.max_error_after_1s, 1e-3);
   EXPECT_LT(r.max_joint_error_after_1s, 1e-2);
   EXPECT_LT((r.q_final - r.q_desired_final).norm(), 1e-3);
-  EXPECT_EQ(r.min_rank_task1, 1);        // it did pass through the singularity
+  EXPECT_EQ(r.min_rank_task1, 1);  // it did pass through the singularity
   EXPECT_GE(r.outcome.tasks[0].rank_changes, 2);
-  EXPECT_LT(sim.max_abs_tau, 100.0);     // no torque spike (compare (c))
+  EXPECT_LT(sim.max_abs_tau, 100.0);  // no torque spike (compare (c))
+}
+
+// (d) again with the controller's model from the URDF (KDL) and MuJoCo as the
+// plant: an independent physics engine gives the same outcome.
+TEST(Fig4, CartesianThenJointTracksOnTheMujocoPlant) {
+  const Fig4Run r = run("fig4d_mujoco");
+  const SimulationResult& sim = r.outcome.simulation;
+  EXPECT_EQ(r.outcome.plant, "mujoco");
+  EXPECT_TRUE(sim.completed) << sim.stop_reason;
+  EXPECT_LT(r.outcome.tasks[0].final_error, 1e-3);
+  EXPECT_LT(r.max_error_after_1s, 1e-3);
+  EXPECT_LT((r.q_final - r.q_desired_final).norm(), 1e-3);
+  EXPECT_EQ(r.min_rank_task1, 1);
 }

@@ -46,7 +46,8 @@ RandomStack random_stack(std::mt19937& rng, int n) {
         break;
       }
       default:
-        t = s.tasks.empty() ? std::make_shared<JointTask>("q", *s.arm) : s.tasks[rng() % s.tasks.size()];
+        t = s.tasks.empty() ? std::make_shared<JointTask>("q", *s.arm)
+                            : s.tasks[rng() % s.tasks.size()];
     }
     s.tasks.push_back(t);
     dims.push_back(t->dim());
@@ -96,7 +97,8 @@ TEST(Hierarchy, Propositions1to3And5OnRandomStacks) {
   for (int trial = 0; trial < 200; ++trial) {
     const int n = 2 + trial % 5;
     RandomStack s = random_stack(rng, n);
-    const Eigen::VectorXd q = random_configuration(rng, n, kind_of(trial)), qd = random_vector(rng, n, -1, 1);
+    const Eigen::VectorXd q = random_configuration(rng, n, kind_of(trial)),
+                          qd = random_vector(rng, n, -1, 1);
     Evaluated e = evaluate(s, q, qd);
     Hierarchy h(n, s.layout, 0.05);
     ASSERT_TRUE(h.compute(e.M, e.Mdot, e.J, e.Jdot));
@@ -193,7 +195,8 @@ TEST(Hierarchy, DerivativesMatchCentralDifferencesAtFixedRank) {
   for (int trial = 0; trial < 120; ++trial) {
     const int n = 2 + trial % 5;
     RandomStack s = random_stack(rng, n);
-    const Eigen::VectorXd q = random_configuration(rng, n, Kind::generic), qd = random_vector(rng, n, -1, 1);
+    const Eigen::VectorXd q = random_configuration(rng, n, Kind::generic),
+                          qd = random_vector(rng, n, -1, 1);
     const double eps = 0.05, h = 1e-6;
     Hierarchy hc(n, s.layout, eps), hp(n, s.layout, eps), hm(n, s.layout, eps);
     Evaluated e = evaluate(s, q, qd);
@@ -215,7 +218,8 @@ TEST(Hierarchy, DerivativesMatchCentralDifferencesAtFixedRank) {
     auto fd = [&](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b) / (2 * h); };
     auto scale = [](const Eigen::MatrixXd& a) { return std::max(1.0, max_abs(a)); };
     EXPECT_LT(max_abs(c.jbar_dot - fd(p.jbar, m.jbar)), 2e-6 * scale(c.jbar_dot));
-    EXPECT_LT(max_abs(c.jbar_pinv_dot - fd(p.jbar_pinv, m.jbar_pinv)), 2e-6 * scale(c.jbar_pinv_dot));
+    EXPECT_LT(max_abs(c.jbar_pinv_dot - fd(p.jbar_pinv, m.jbar_pinv)),
+              2e-6 * scale(c.jbar_pinv_dot));
     EXPECT_LT(max_abs(c.T_dot - fd(p.T, m.T)), 2e-6 * scale(c.T_dot));
     EXPECT_LT(max_abs(c.Pi_dot - fd(p.Pi, m.Pi)), 2e-6 * scale(c.Pi_dot));
     for (int i = 0; i <= s.layout.count(); ++i)

@@ -35,7 +35,8 @@ TEST(PlanarArm, PassivityAndCoriolisVector) {
     // M symmetric positive definite
     arm->update(q, qd);
     EXPECT_LT(max_abs(arm->inertia() - arm->inertia().transpose()), 1e-14);
-    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(arm->inertia()).eigenvalues().minCoeff(), 0);
+    EXPECT_GT(
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(arm->inertia()).eigenvalues().minCoeff(), 0);
   }
 }
 
@@ -65,7 +66,8 @@ TEST(PlanarArm, FrameJacobiansMatchFiniteDifferences) {
   std::mt19937 rng(12);
   auto arm = random_planar_arm(rng, 3);
   const int ee = arm->find_frame("ee");
-  const int mid = arm->add_frame("tool", "link2", Eigen::Isometry3d(Eigen::Translation3d(0.1, 0.05, 0.0)));
+  const int mid =
+      arm->add_frame("tool", "link2", Eigen::Isometry3d(Eigen::Translation3d(0.1, 0.05, 0.0)));
   arm->request_frame(ee);
   arm->request_frame(mid);
   for (int trial = 0; trial < 10; ++trial) {
@@ -115,6 +117,7 @@ TEST(RobotModel, UnknownFrameNamesTheKnownOnes) {
     arm->find_frame("tool0");
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()), "unknown frame 'tool0' (the model has: base, link1, link2, ee)");
+    EXPECT_EQ(std::string(e.what()),
+              "unknown frame 'tool0' (the model has: base, link1, link2, ee)");
   }
 }

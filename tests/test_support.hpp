@@ -3,8 +3,8 @@
 // differences along the motion (q, t) ↦ (q + h q̇, t + h).
 
 #include <functional>
-#include <numeric>
 #include <memory>
+#include <numeric>
 #include <random>
 #include <vector>
 
@@ -35,7 +35,8 @@ inline Eigen::MatrixXd random_matrix(std::mt19937& rng, int r, int c) {
 }
 
 /// A planar arm with n links of random but physical parameters.
-inline std::shared_ptr<PlanarArm> random_planar_arm(std::mt19937& rng, int n, double gravity = 9.81) {
+inline std::shared_ptr<PlanarArm> random_planar_arm(std::mt19937& rng, int n,
+                                                    double gravity = 9.81) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   PlanarArmParameters p;
   p.gravity = gravity;

@@ -70,9 +70,15 @@ TEST(TruncatedPinv, DerivativeMatchesCentralDifference) {
     std::vector<double> s;
   };
   const std::vector<Case> cases = {
-      {3, 7, {2.0, 1.0, 0.5}},        {3, 7, {2.0, 1.0, 0.02}},  {3, 7, {2.0, 0.0, 0.0}},
-      {7, 3, {1.5, 0.7, 0.01}},       {7, 3, {1.5, 0.7, 0.3}},   {5, 5, {3, 2, 1, 0.03, 0.0}},
-      {7, 7, {3, 2, 2, 2, 1, 0.04, 0.01}}, {1, 7, {0.9}},        {5, 5, {1, 1, 1, 1, 1}},
+      {3, 7, {2.0, 1.0, 0.5}},
+      {3, 7, {2.0, 1.0, 0.02}},
+      {3, 7, {2.0, 0.0, 0.0}},
+      {7, 3, {1.5, 0.7, 0.01}},
+      {7, 3, {1.5, 0.7, 0.3}},
+      {5, 5, {3, 2, 1, 0.03, 0.0}},
+      {7, 7, {3, 2, 2, 2, 1, 0.04, 0.01}},
+      {1, 7, {0.9}},
+      {5, 5, {1, 1, 1, 1, 1}},
   };
   for (const Case& c : cases) {
     const Eigen::VectorXd s = Eigen::Map<const Eigen::VectorXd>(c.s.data(), c.s.size());
@@ -99,6 +105,4 @@ TEST(TruncatedPinv, ZeroMatrixHasZeroInverseAndDerivative) {
   EXPECT_EQ(dX.norm(), 0.0);
 }
 
-TEST(TruncatedPinv, RejectsEmptyShape) {
-  EXPECT_THROW(TruncatedPinv(0, 3), std::invalid_argument);
-}
+TEST(TruncatedPinv, RejectsEmptyShape) { EXPECT_THROW(TruncatedPinv(0, 3), std::invalid_argument); }

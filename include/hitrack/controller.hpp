@@ -90,8 +90,7 @@ class TrackingController {
   /// differs from its task's, gains of the wrong size or not positive definite.
   TrackingController(std::string name, std::shared_ptr<RobotModel> model,
                      std::vector<StackEntry> stack,
-                     std::unique_ptr<TaskSpaceDecomposition> decomposition,
-                     ControlLaw law);
+                     std::unique_ptr<TaskSpaceDecomposition> decomposition, ControlLaw law);
 
   /// One control step at time t and state (q, q̇); writes τ (size n).
   /// Real-time safe: no allocation, no throw.
@@ -121,21 +120,21 @@ class TrackingController {
   ControllerDiagnostics diag_;
 
   // workspace (sizes: m = total task dimension, n = dof)
-  Eigen::MatrixXd J_, Jdot_;                        // m×n
-  Eigen::MatrixXd Kp_, Dp_fixed_;                   // m×m block-diagonal K′ and fixed D′
-  std::vector<bool> damping_from_lambda_;           // per task
-  Eigen::MatrixXd Lambda_, Gamma_, Gamma_d_;        // m×m
-  Eigen::MatrixXd K_, Kdot_, D_, mm_, mm2_;         // m×m
-  Eigen::MatrixXd nm_;                              // n×m
-  Eigen::MatrixXd nn_;                              // n×n (Ṁ)
+  Eigen::MatrixXd J_, Jdot_;                  // m×n
+  Eigen::MatrixXd Kp_, Dp_fixed_;             // m×m block-diagonal K′ and fixed D′
+  std::vector<bool> damping_from_lambda_;     // per task
+  Eigen::MatrixXd Lambda_, Gamma_, Gamma_d_;  // m×m
+  Eigen::MatrixXd K_, Kdot_, D_, mm_, mm2_;   // m×m
+  Eigen::MatrixXd nm_;                        // n×m
+  Eigen::MatrixXd nn_;                        // n×n (Ṁ)
   Eigen::VectorXd w_, wdot_, vd_, vd_dot_, vr_dot_, xtilde_dot_, f_, mv_;  // m
-  Eigen::VectorXd tau_last_;                        // n
+  Eigen::VectorXd tau_last_;                                               // n
 };
 
 /// The proposed controller: truncated hierarchy with threshold ε.
-std::unique_ptr<TrackingController> make_hierarchical_tracker(std::shared_ptr<RobotModel> model,
-                                                              std::vector<StackEntry> stack,
-                                                              const ControllerSettings& settings = {});
+std::unique_ptr<TrackingController> make_hierarchical_tracker(
+    std::shared_ptr<RobotModel> model, std::vector<StackEntry> stack,
+    const ControllerSettings& settings = {});
 /// The baseline of [13]: extended Jacobian inverted; requires m = n.
 std::unique_ptr<TrackingController> make_inverse_tracker(std::shared_ptr<RobotModel> model,
                                                          std::vector<StackEntry> stack,

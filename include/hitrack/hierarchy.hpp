@@ -49,11 +49,11 @@ class Hierarchy final : public TaskSpaceDecomposition {
  private:
   double threshold_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
-  Eigen::MatrixXd Rinv_, Rinv_dot_, S_, X_;       // n×n
-  std::vector<Eigen::MatrixXd> P_, Pdot_;          // r+1 of n×n
-  std::vector<TruncatedPinv> pinv_;                // one per task, m_i×n
+  Eigen::MatrixXd Rinv_, Rinv_dot_, S_, X_;           // n×n
+  std::vector<Eigen::MatrixXd> P_, Pdot_;             // r+1 of n×n
+  std::vector<TruncatedPinv> pinv_;                   // one per task, m_i×n
   std::vector<Eigen::MatrixXd> B_, Bdot_, Bp_, Bpd_;  // per task: m_i×n, m_i×n, n×m_i, n×m_i
-  Eigen::MatrixXd nn_;                             // n×n scratch
+  Eigen::MatrixXd nn_;                                // n×n scratch
 };
 
 }  // namespace hitrack

@@ -11,8 +11,8 @@ StackLayout square_layout(int dof, StackLayout layout) {
     throw std::invalid_argument(
         "the controller of Dietrich and Ott (2020) needs a square extended Jacobian: total task "
         "dimension m = " +
-        std::to_string(layout.total) + " must equal the number of joints n = " +
-        std::to_string(dof));
+        std::to_string(layout.total) +
+        " must equal the number of joints n = " + std::to_string(dof));
   return layout;
 }
 }  // namespace
@@ -24,8 +24,7 @@ InverseExtendedJacobian::InverseExtendedJacobian(int dof, StackLayout layout,
       lu_(dof),
       singular_tolerance_(singular_tolerance),
       nn_(Eigen::MatrixXd::Zero(dof, dof)) {
-  if (!(singular_tolerance >= 0.0))
-    throw std::invalid_argument("singular_tolerance must be >= 0");
+  if (!(singular_tolerance >= 0.0)) throw std::invalid_argument("singular_tolerance must be >= 0");
 }
 
 bool InverseExtendedJacobian::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,

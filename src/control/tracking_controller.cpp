@@ -11,11 +11,16 @@ namespace hitrack {
 
 const char* to_string(StepStatus status) {
   switch (status) {
-    case StepStatus::ok: return "ok";
-    case StepStatus::degraded: return "degraded";
-    case StepStatus::singular: return "singular";
-    case StepStatus::non_finite_input: return "non_finite_input";
-    case StepStatus::non_finite_output: return "non_finite_output";
+    case StepStatus::ok:
+      return "ok";
+    case StepStatus::degraded:
+      return "degraded";
+    case StepStatus::singular:
+      return "singular";
+    case StepStatus::non_finite_input:
+      return "non_finite_input";
+    case StepStatus::non_finite_output:
+      return "non_finite_output";
   }
   return "unknown";
 }
@@ -66,13 +71,15 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
   const int n = model_->dof();
   const StackLayout& L = decomposition_->layout();
   if (decomposition_->dof() != n || L.count() != static_cast<int>(stack_.size()))
-    throw std::invalid_argument("controller '" + name_ + "': decomposition sized for another stack");
+    throw std::invalid_argument("controller '" + name_ +
+                                "': decomposition sized for another stack");
   const int m = L.total;
   Kp_.setZero(m, m);
   Dp_fixed_.setZero(m, m);
   for (std::size_t i = 0; i < stack_.size(); ++i) {
     const StackEntry& e = stack_[i];
-    const std::string where = "task '" + e.task->name() + "' (stack level " + std::to_string(i + 1) + ")";
+    const std::string where =
+        "task '" + e.task->name() + "' (stack level " + std::to_string(i + 1) + ")";
     const int mi = e.task->dim(), o = L.offsets[i];
     if (mi != L.dims[i]) throw std::invalid_argument(where + ": dimension differs from the layout");
     if (e.task->dof() != n)
@@ -223,7 +230,7 @@ void TrackingController::evaluate_law() {
   vd_dot_.noalias() += d.Pi * wdot_;
   Kdot_.noalias() = d.Pi_dot * mm_;  // Π̇ K′ Π
   mm2_.noalias() = Kp_ * d.Pi_dot;
-  Kdot_.noalias() += d.Pi * mm2_;    // + Π K′ Π̇
+  Kdot_.noalias() += d.Pi * mm2_;  // + Π K′ Π̇
   xtilde_dot_.noalias() = J_ * qd;
   xtilde_dot_ -= xd_d;
   vr_dot_ = vd_dot_;
@@ -263,8 +270,8 @@ std::unique_ptr<TrackingController> make_inverse_tracker(std::shared_ptr<RobotMo
                                                          std::vector<StackEntry> stack,
                                                          const ControllerSettings& settings) {
   if (!model) throw std::invalid_argument("make_inverse_tracker: no robot model");
-  auto dec = std::make_unique<InverseExtendedJacobian>(
-      model->dof(), StackLayout(dims_of(stack)), settings.singular_tolerance);
+  auto dec = std::make_unique<InverseExtendedJacobian>(model->dof(), StackLayout(dims_of(stack)),
+                                                       settings.singular_tolerance);
   return std::make_unique<TrackingController>("dietrich_ott", std::move(model), std::move(stack),
                                               std::move(dec), settings.law);
 }

@@ -28,7 +28,8 @@ int TruncatedPinv::compute(const Eigen::Ref<const Eigen::MatrixXd>& B, double ep
   // The threshold never goes below the numerical rank tolerance, so that ε = 0
   // ("no truncation") still ignores round-off singular values.
   const double largest = std::max(scale, sigma_.size() ? sigma_(0) : 0.0);
-  const double numerical = std::max(rows_, cols_) * std::numeric_limits<double>::epsilon() * largest;
+  const double numerical =
+      std::max(rows_, cols_) * std::numeric_limits<double>::epsilon() * largest;
   const double cut = std::max(epsilon, numerical);
   rank_ = 0;
   while (rank_ < sigma_.size() && sigma_(rank_) > cut) ++rank_;

@@ -7,7 +7,6 @@
 
 namespace hitrack {
 
-
 RobotModel::RobotModel(int dof)
     : inertia_(Eigen::MatrixXd::Identity(dof, dof)),
       coriolis_(Eigen::MatrixXd::Zero(dof, dof)),

@@ -11,8 +11,8 @@ TaskMappedReference::TaskMappedReference(const RobotModel& model, const Task& ta
       task_(task.clone()),
       joint_reference_(std::move(joint_reference)) {
   if (!joint_reference_)
-    throw std::invalid_argument("TaskMappedReference: no joint reference for task '" +
-                                task.name() + "'");
+    throw std::invalid_argument("TaskMappedReference: no joint reference for task '" + task.name() +
+                                "'");
   if (joint_reference_->dim() != model.dof())
     throw std::invalid_argument("TaskMappedReference: task '" + task.name() +
                                 "': the joint reference has dimension " +

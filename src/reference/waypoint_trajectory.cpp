@@ -39,8 +39,7 @@ WaypointTrajectory::WaypointTrajectory(std::vector<double> times,
       waypoints_(std::move(waypoints)) {}
 
 void WaypointTrajectory::evaluate(double t, Eigen::Ref<Eigen::VectorXd> x,
-                                  Eigen::Ref<Eigen::VectorXd> xd,
-                                  Eigen::Ref<Eigen::VectorXd> xdd) {
+                                  Eigen::Ref<Eigen::VectorXd> xd, Eigen::Ref<Eigen::VectorXd> xdd) {
   const std::size_t last = waypoints_.size() - 1;
   if (t <= times_.front() || last == 0 || t >= times_[last]) {
     x = t <= times_.front() ? waypoints_.front() : waypoints_[last];

@@ -47,7 +47,8 @@ SimulationResult simulate(TrackingController& controller, Plant& plant,
     if (tmax > settings.max_abs_tau) return stop(t, "torque_bound");
     if (k == steps) break;
     plant.step(tau, settings.dt);
-    if (!plant.q().allFinite() || !plant.qd().allFinite()) return stop(t + settings.dt, "non_finite_state");
+    if (!plant.q().allFinite() || !plant.qd().allFinite())
+      return stop(t + settings.dt, "non_finite_state");
     if (plant.qd().cwiseAbs().maxCoeff() > settings.max_abs_qd)
       return stop(t + settings.dt, "velocity_bound");
     if ((k & 255) == 0) {

@@ -35,7 +35,9 @@ JointTask::JointTask(std::string name, const RobotModel& model, std::vector<int>
   for (int a = 0; a < dim(); ++a) jacobian_(a, joints_[a]) = 1.0;
 }
 
-std::unique_ptr<Task> JointTask::clone() const { return std::unique_ptr<Task>(new JointTask(*this)); }
+std::unique_ptr<Task> JointTask::clone() const {
+  return std::unique_ptr<Task>(new JointTask(*this));
+}
 
 void JointTask::update(const RobotModel& model, double) {
   for (int a = 0; a < dim(); ++a) value_(a) = model.q()(joints_[a]);

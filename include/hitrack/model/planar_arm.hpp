@@ -57,9 +57,9 @@ class PlanarArm final : public RobotModel {
 
   PlanarArmParameters parameters_;
   // workspace, sized at construction
-  Eigen::VectorXd theta_, theta_dot_;        // absolute link angles and rates
-  Eigen::Matrix2Xd origin_, origin_dot_;     // joint k position/velocity (k = 0..n, n is the tip)
-  Eigen::Matrix2Xd jc_, jcd_;                // COM Jacobian of one link and its derivative
+  Eigen::VectorXd theta_, theta_dot_;     // absolute link angles and rates
+  Eigen::Matrix2Xd origin_, origin_dot_;  // joint k position/velocity (k = 0..n, n is the tip)
+  Eigen::Matrix2Xd jc_, jcd_;             // COM Jacobian of one link and its derivative
 };
 
 }  // namespace hitrack

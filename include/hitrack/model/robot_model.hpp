@@ -99,8 +99,8 @@ class RobotModel {
   /// themselves; returns its index.
   int add_native_frame(const std::string& name);
   /// Backends set joint names and limits in their constructor (sizes n).
-  void set_joints(std::vector<std::string> names, Eigen::VectorXd lower,
-                  Eigen::VectorXd upper, Eigen::VectorXd effort);
+  void set_joints(std::vector<std::string> names, Eigen::VectorXd lower, Eigen::VectorXd upper,
+                  Eigen::VectorXd effort);
 
   /// Fill inertia_, coriolis_, gravity_ at (q, q̇).
   virtual void compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
