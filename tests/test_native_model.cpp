@@ -169,6 +169,7 @@ struct RobotCase {
   std::string name;
   int dof;
 };
+void PrintTo(const RobotCase& c, std::ostream* os) { *os << c.name; }
 
 class EachRobot : public ::testing::TestWithParam<RobotCase> {
  protected:
@@ -302,6 +303,34 @@ TEST_P(EachRobot, PassivityAndChristoffelSymmetry) {
     native->update(q, qd);
     const Eigen::VectorXd cv_w = native->coriolis() * w;
     EXPECT_LT(max_abs(cw_v - cv_w), 1e-11 * std::max(1.0, max_abs(cv_w)));
+  }
+}
+
+// g = ∂V/∂q, V = −Σ_k m_k gᵀ c_k, with the bodies' centres of mass placed by the
+// model's own frames (the child link of each joint is its body's frame).
+TEST_P(EachRobot, GravityIsTheGradientOfThePotential) {
+  const std::vector<NativeModel::Body>& bodies = native->bodies();
+  const int n = native->dof();
+  std::vector<int> frame_of_body;
+  for (const NativeModel::Body& b : bodies) frame_of_body.push_back(native->find_frame(b.link));
+  std::mt19937 rng(3);
+  auto potential = [&](const Eigen::VectorXd& q) {
+    native->update(q, Eigen::VectorXd::Zero(n));
+    double v = 0;
+    for (int k = 0; k < n; ++k)
+      v -= bodies[k].mass * gravity.dot(native->frame(frame_of_body[k]).pose * bodies[k].com);
+    return v;
+  };
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::VectorXd q = random_position(rng, *native);
+    Eigen::VectorXd gradient(n);
+    for (int i = 0; i < n; ++i) {
+      Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
+      e(i) = 1e-6;
+      gradient(i) = (potential(q + e) - potential(q - e)) / 2e-6;
+    }
+    native->update(q, Eigen::VectorXd::Zero(n));
+    EXPECT_LT(max_abs(native->gravity() - gradient), 1e-7 * std::max(1.0, max_abs(gradient)));
   }
 }
 
@@ -550,6 +579,23 @@ TEST(NativeModel, UnsupportedJointsAndBadInertias) {
                     Eigen::Vector3d(0, 0, std::numeric_limits<double>::quiet_NaN()));
       },
       {"planar2r.urdf", "gravity vector must be finite"});
+  std::string mimic = kMixedUrdf;
+  const std::string wrist_axis = "<axis xyz=\"0 1 0\"/>";
+  mimic.replace(mimic.find(wrist_axis), wrist_axis.size(),
+                wrist_axis + "<mimic joint=\"shoulder\" multiplier=\"2\"/>");
+  expect_message<std::invalid_argument>(
+      [&] {
+        NativeModel::from_string(mimic, "base", "ee", {0, 0, -9.81}, "mimic.urdf");
+      },
+      {"mimic.urdf", "joint 'wrist' mimics joint 'shoulder'"});
+  std::string limits = kMixedUrdf;
+  const std::string range = "lower=\"-0.25\" upper=\"0.35\"";
+  limits.replace(limits.find(range), range.size(), "lower=\"0.35\" upper=\"-0.25\"");
+  expect_message<std::invalid_argument>(
+      [&] {
+        NativeModel::from_string(limits, "base", "ee", {0, 0, -9.81}, "limits.urdf");
+      },
+      {"limits.urdf", "joint 'slide' has lower limit 0.35", "above its upper limit -0.25"});
 }
 
 }  // namespace

@@ -226,7 +226,6 @@ NativeModel::Description NativeModel::describe(const std::string& xml, const std
   d.tip = tip;
   d.gravity = gravity;
   std::vector<InertiaSum> sums;
-  std::vector<std::string> body_link;  // the child link of each moving joint
 
   // Registers the links fixed to chain link `link` off the chain as frames on
   // it; their inertia goes to `sum` (null: fixed to the base) through
@@ -270,6 +269,7 @@ NativeModel::Description NativeModel::describe(const std::string& xml, const std
       if (!axis.allFinite() || !(axis.norm() > 1e-12))
         throw std::invalid_argument(source + ": joint '" + joint.name + "' has a zero axis");
       Body b;
+      b.link = link.name;
       b.tree = body_from_link * origin;
       b.axis = axis.normalized();
       b.prismatic = type == urdf::Joint::PRISMATIC;
@@ -291,7 +291,6 @@ NativeModel::Description NativeModel::describe(const std::string& xml, const std
       d.upper.push_back(hi);
       d.effort.push_back(eff);
       sums.emplace_back();
-      body_link.push_back(link.name);
       body = static_cast<int>(d.bodies.size()) - 1;
       body_from_link = Eigen::Isometry3d::Identity();
     } else {
@@ -312,9 +311,9 @@ NativeModel::Description NativeModel::describe(const std::string& xml, const std
   for (std::size_t k = 0; k < d.bodies.size(); ++k) {
     const InertiaSum& sum = sums[k];
     if (!(sum.mass > 0)) {
-      const urdf::LinkConstSharedPtr link = model->getLink(body_link[k]);
+      const urdf::LinkConstSharedPtr link = model->getLink(d.bodies[k].link);
       throw std::invalid_argument(
-          source + ": link '" + body_link[k] + "' is moved by joint '" + d.joint_names[k] +
+          source + ": link '" + d.bodies[k].link + "' is moved by joint '" + d.joint_names[k] +
           "' but has " + (link->inertial ? "zero mass" : "no <inertial>") +
           " (nor do the links fixed to it); every body the chain moves needs a mass and an "
           "inertia, or M may become singular. Give it an <inertial>");

@@ -91,6 +91,7 @@ class NativeModel final : public RobotModel {
 
   /// One moving body: the description, constant after construction.
   struct Body {
+    std::string link;  // the joint's child link, whose frame is the body frame
     /// parent body frame (or the base) ← this joint's frame at q = 0: the
     /// fixed joints between them composed with this joint's <origin>.
     Eigen::Isometry3d tree = Eigen::Isometry3d::Identity();
