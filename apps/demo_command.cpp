@@ -44,7 +44,10 @@ const std::vector<std::pair<std::string, std::string>>& plot_files() {
       {"motion.png", "motion"},
       {"errors.png", "task errors"},
       {"torques.png", "joint torques"},
-      {"ranks.png", "ranks"}};
+      {"ranks.png", "ranks"},
+      {"fig6_charts.png", "charts and gates (Fig. 6)"},
+      {"fig7_errors.png", "e_O, e_p, e_q (Fig. 7)"},
+      {"path3d.png", "end-effector path"}};
   return files;
 }
 
@@ -133,7 +136,8 @@ std::string index_html(const std::vector<DemoEntry>& entries, const fs::path& ou
         if (fs::exists(png, ec))
           h += "<img src=\"" + html_escape(e.name + "/" + file) + "\" alt=\"" +
                html_escape(e.name + ": " + label) + "\">\n";
-        else if (file != "motion.png")  // only planar arms have a motion plot
+        else if (file == "errors.png" || file == "torques.png" || file == "ranks.png")
+          // the others exist only for planar arms (motion) or runs with metrics
           h += "<p class=\"missing\">" + html_escape(label) + ": plot not written</p>\n";
       }
       h += "<p><a href=\"" + html_escape(e.name) + "/summary.json\">summary.json</a> &middot; " +

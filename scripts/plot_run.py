@@ -11,6 +11,13 @@ Writes into RUN_DIR:
                fainter) over the desired and the actual end-effector path,
                as in Fig. 4 of the paper
 
+  with a `metrics` section in the scenario (Section VII, Figs. 6-7):
+  fig6_charts.png  phi_Y of each Euler chart and the circle coordinates,
+                   actual vs desired, with the intervals where each gate is
+                   off shaded
+  fig7_errors.png  e_O, e_p, e_q over time, log scale
+  path3d.png       the end-effector path in 3-D, actual vs desired
+
 Needs matplotlib and numpy (Debian: apt-get install python3-matplotlib).
 Exit code 0 on success, 1 if the run folder cannot be read, 2 for bad usage.
 """
@@ -195,6 +202,88 @@ def plot_motion(log, summary, out):
     plt.close(fig)
 
 
+def gate_off_spans(t, gate):
+    """(start, end) intervals where a gate coefficient is 0."""
+    spans, start = [], None
+    for k in range(len(t)):
+        if gate[k] == 0 and start is None:
+            start = t[k]
+        if gate[k] != 0 and start is not None:
+            spans.append((start, t[k]))
+            start = None
+    if start is not None:
+        spans.append((start, t[-1]))
+    return spans
+
+
+def plot_fig6_charts(log, summary, out):
+    """Fig. 6: the second Euler angle of each orientation chart and the circle
+    coordinates, actual (solid) and desired (dashed); grey = gate off."""
+    t = log["t"]
+    tasks = summary["tasks"]
+    euler = [i for i, task in enumerate(tasks, 1) if task["dim"] == 3 and
+             task["type"] in ("euler", "gated")]
+    circle = [i for i, task in enumerate(tasks, 1) if task["dim"] == 1 and
+              task["type"] in ("circle_x", "circle_y", "gated")]
+    fig, axes = plt.subplots(2, 1, figsize=(7.0, 6.0), sharex=True)
+    for ax, chosen, component, ylabel in ((axes[0], euler, 2, r"$\phi_Y$ [rad]"),
+                                          (axes[1], circle, 1, "[m]")):
+        for n, i in enumerate(chosen):
+            color = "C%d" % n
+            name = tasks[i - 1]["name"]
+            ax.plot(t, log["task%d.x%d" % (i, component)], color=color, label=name)
+            ax.plot(t, log["task%d.xd%d" % (i, component)], color=color, linestyle="--",
+                    label=name + " desired")
+            gate = log.get("task%d.gate" % i)
+            if gate is not None:
+                for a, b in gate_off_spans(t, gate):
+                    ax.axvspan(a, b, color=color, alpha=0.08)
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[0].set_title("orientation charts (shaded: gate off, the chart is not used)", fontsize=10)
+    axes[1].set_title("circle charts", fontsize=10)
+    axes[1].set_xlabel("t [s]")
+    mark_stop(axes[1], summary)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig6_charts.png"), dpi=DPI)
+    plt.close(fig)
+
+
+def plot_fig7_errors(log, summary, out):
+    """Fig. 7: the chart-free error norms."""
+    t = log["t"]
+    fig, ax = plt.subplots(figsize=FIGSIZE)
+    for name, label in (("e_O", r"$e_O$ (quaternion vector part)"), ("e_p", r"$e_p$ [m]"),
+                        ("e_q", r"$e_q$ [rad]")):
+        values = log.get(name)
+        if values is not None and np.isfinite(values).any():
+            ax.semilogy(t, np.maximum(values, 1e-12), label=label)
+    ax.set_xlabel("t [s]")
+    ax.set_title("orientation, position and configuration errors", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    mark_stop(ax, summary)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig7_errors.png"), dpi=DPI)
+    plt.close(fig)
+
+
+def plot_path3d(log, summary, out):
+    fig = plt.figure(figsize=FIGSIZE)
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(log["pd_x"], log["pd_y"], log["pd_z"], "k--", linewidth=1.0, label="desired")
+    ax.plot(log["p_x"], log["p_y"], log["p_z"], color="C0", linewidth=1.2, label="actual")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.legend(fontsize=8)
+    ax.set_title("end-effector path", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "path3d.png"), dpi=DPI)
+    plt.close(fig)
+
+
 def main(argv):
     if len(argv) != 2:
         print(__doc__.strip(), file=sys.stderr)
@@ -215,6 +304,10 @@ def main(argv):
     plot_ranks(log, summary, run)
     if "link_lengths" in summary.get("robot", {}):
         plot_motion(log, summary, run)
+    if summary.get("metrics") and "e_O" in log:
+        plot_fig6_charts(log, summary, run)
+        plot_fig7_errors(log, summary, run)
+        plot_path3d(log, summary, run)
     return 0
 
 

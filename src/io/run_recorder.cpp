@@ -1,5 +1,6 @@
 #include "hitrack/io/run_recorder.hpp"
 
+#include "hitrack/math/orientation_error.hpp"
 #include "hitrack/tasks/gated_task.hpp"
 
 #include <cerrno>
@@ -63,6 +64,12 @@ RunRecorder::RunRecorder(const std::filesystem::path& directory, const Scenario&
     gated_.push_back(gated);
     if (gated) columns_.push_back(task + "gate");
   }
+  // chart-free errors of Fig. 7 and the frame's path (scenario `metrics`)
+  if (scenario.metrics.enabled) {
+    metrics_ = &scenario.metrics;
+    for (const char* c : {"e_O", "e_p", "e_q", "p_x", "p_y", "p_z", "pd_x", "pd_y", "pd_z"})
+      columns_.push_back(c);
+  }
   for (const char* c : {"s_norm", "status", "finite"}) columns_.push_back(c);
   std::string header;
   for (size_t c = 0; c < columns_.size(); ++c) header += (c ? "," : "") + columns_[c];
@@ -100,6 +107,22 @@ void RunRecorder::record(double t, const Eigen::VectorXd& q, const Eigen::Vector
       const auto& g = static_cast<const GatedTask&>(*controller.stack()[i].task);
       pending_ += g.coefficient() != 0.0 ? ",1" : ",0";
     }
+  }
+  if (metrics_) {
+    const FrameKinematics& frame = controller.model().frame(metrics_->frame_index);
+    FrameSample desired;
+    metrics_->path->evaluate(t, desired);
+    const Eigen::Vector3d p = frame.pose.translation();
+    double e_q = std::nan("");
+    if (metrics_->posture_task >= 0 && d.x_desired.size() == layout.total)
+      e_q = (q - d.x_desired.segment(layout.offsets[metrics_->posture_task], n)).norm();
+    finite =
+        append_number(pending_, orientation_error(frame.pose.linear(), desired.rotation).norm()) &&
+        finite;
+    finite = append_number(pending_, (p - desired.position).norm()) && finite;
+    append_number(pending_, e_q);  // NaN without a posture task, not an error
+    for (int k = 0; k < 3; ++k) finite = append_number(pending_, p[k]) && finite;
+    for (int k = 0; k < 3; ++k) finite = append_number(pending_, desired.position[k]) && finite;
   }
   finite = append_number(pending_, d.s.size() ? d.s.norm() : 0.0) && finite;
   pending_ += ",";

@@ -6,6 +6,8 @@
 //   t, q1…qn, qd1…qdn, tau1…taun,
 //   per task: taskI.x1…taskI.xm, taskI.xd1…taskI.xdm, taskI.error (‖x̃_i‖), taskI.rank,
 //     and for gated tasks taskI.gate (the coefficient β ∈ {0, 1}),
+//   with a `metrics` section: e_O, e_p, e_q (Fig. 7) and the frame's position p_x, p_y, p_z
+//     and the path's pd_x, pd_y, pd_z,
 //   s_norm, status (ok, degraded, singular, …), finite (1 if every number in the row is finite)
 // A non-finite number is written as nan/inf and its row has finite = 0.
 
@@ -46,7 +48,9 @@ class RunRecorder {
   std::filesystem::path directory_;
   std::FILE* log_ = nullptr;
   std::vector<std::string> columns_;
-  std::vector<bool> gated_;  // per task: it has a `taskI.gate` column
+  std::vector<bool> gated_;
+  const MetricsSpec* metrics_ = nullptr;  // the scenario's, if it has a `metrics` section  // per
+                                          // task: it has a `taskI.gate` column
   int log_every_;
   long steps_seen_ = 0, rows_written_ = 0;
   std::string pending_;  // the formatted row of the last step
