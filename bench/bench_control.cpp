@@ -1,57 +1,292 @@
-// One control step of the paper's stacks (Release build). The controller is
-// stepped along a stored closed-loop trajectory of its own scenario, so the
-// timed states include the rank changes at the singular configuration.
+// One control step of the paper's stacks (Release build), and where its time
+// goes. Every benchmark steps along a stored closed-loop trajectory of its own
+// scenario (plant = the scenario's plant, recorded once per process), so the
+// timed states include the rank changes and, for fig6, the gate switches.
+//
+//   BM_ControlStep/<s>/total        TrackingController::step
+//   BM_ControlStep/<s>/model        RobotModel::update on a clone of the controller's model
+//   BM_ControlStep/<s>/tasks        every task's update + difference and every reference's
+//                                   evaluate, on a model updated (untimed) at the state
+//   BM_ControlStep/<s>/references   every reference's evaluate alone (a TaskMappedReference
+//                                   runs a full model update of its own copy each time)
+//   BM_ControlStep/<s>/task_updates every task's update + difference alone (a gated task
+//                                   evaluates its desired-signal reference here)
+//   BM_ControlStep/<s>/hierarchy    Hierarchy::compute at the recorded M, Ṁ = C + Cᵀ, J, J̇
+//   BM_ControlStep/<s>/law_replica  the operations of TrackingController::evaluate_law
+//                                   (private, so it cannot be called alone) on the
+//                                   recorded decomposition; total − model − tasks −
+//                                   hierarchy is the other estimate of the law
+//
+// The phases that need an untimed preparation per iteration (tasks,
+// task_updates, law_replica) use manual timing (two steady_clock reads per
+// iteration, about 20–40 ns).
 //
 //   ./build/bench/hitrack_bench --benchmark_filter=ControlStep --benchmark_format=json
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+#include <map>
+#include <memory>
+#include <string>
 #include <vector>
 
+#include "hitrack/hierarchy.hpp"
 #include "hitrack/io/scenario.hpp"
 #include "hitrack/sim/simulator.hpp"
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
+// A closed-loop run of one scenario and, at each of its states, what a fresh
+// controller stepped along it saw: M, C, Ṁ, stacked J and J̇, g, the desired
+// rates and the task error.
 struct Recorded {
-  std::unique_ptr<hitrack::TrackingController> controller;
+  hitrack::Scenario scenario;
   std::vector<double> t;
   std::vector<Eigen::VectorXd> q, qd;
+  std::vector<Eigen::MatrixXd> M, C, Mdot, J, Jdot;
+  std::vector<Eigen::VectorXd> g, xd_desired, xdd_desired, error;
+  std::vector<int> dims;
+  double threshold = 0.05;
+  std::string controller_name;
 };
 
-Recorded record(const std::string& name) {
-  const hitrack::Scenario s =
+const Recorded& recorded(const std::string& name) {
+  static std::map<std::string, std::unique_ptr<Recorded>> cache;
+  auto it = cache.find(name);
+  if (it != cache.end()) return *it->second;
+  auto r = std::make_unique<Recorded>();
+  r->scenario =
       hitrack::load_scenario(std::string(HITRACK_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
-  Recorded r;
-  auto controller = hitrack::make_controller(s);
-  auto plant = hitrack::make_plant(s);
-  hitrack::simulate(*controller, *plant, s.simulation,
-                    [&](double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
-                        const hitrack::TrackingController&) {
-                      r.t.push_back(t);
-                      r.q.push_back(q);
-                      r.qd.push_back(qd);
-                    });
-  r.controller = hitrack::make_controller(s);
-  return r;
+  const hitrack::Scenario& s = r->scenario;
+  r->controller_name = s.controller;
+  r->threshold = s.controller_settings.svd_threshold;
+  {
+    auto controller = hitrack::make_controller(s);
+    auto plant = hitrack::make_plant(s);
+    hitrack::simulate(*controller, *plant, s.simulation,
+                      [&](double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                          const hitrack::TrackingController&) {
+                        r->t.push_back(t);
+                        r->q.push_back(q);
+                        r->qd.push_back(qd);
+                      });
+  }
+  auto c = hitrack::make_controller(s);
+  const int n = c->model().dof();
+  r->dims = c->layout().dims;
+  const int m = c->layout().total;
+  Eigen::VectorXd tau(n);
+  for (std::size_t k = 0; k < r->t.size(); ++k) {
+    c->step(r->t[k], r->q[k], r->qd[k], tau);
+    const hitrack::RobotModel& model = c->model();
+    r->M.push_back(model.inertia());
+    r->C.push_back(model.coriolis());
+    r->Mdot.push_back(model.coriolis() + model.coriolis().transpose());
+    r->g.push_back(model.gravity());
+    Eigen::MatrixXd J(m, n), Jdot(m, n);
+    for (std::size_t i = 0; i < c->stack().size(); ++i) {
+      const int o = c->layout().offsets[i], mi = c->layout().dims[i];
+      J.middleRows(o, mi) = c->stack()[i].task->jacobian();
+      Jdot.middleRows(o, mi) = c->stack()[i].task->jacobian_dot();
+    }
+    r->J.push_back(J);
+    r->Jdot.push_back(Jdot);
+    r->xd_desired.push_back(c->diagnostics().xd_desired);
+    r->xdd_desired.push_back(c->diagnostics().xdd_desired);
+    r->error.push_back(c->diagnostics().error);
+  }
+  it = cache.emplace(name, std::move(r)).first;
+  return *it->second;
+}
+
+void label(benchmark::State& state, const Recorded& r) {
+  int m = 0;
+  for (int d : r.dims) m += d;
+  state.SetLabel("n=" + std::to_string(r.q.front().size()) + " m=" + std::to_string(m) +
+                 " tasks=" + std::to_string(r.dims.size()) + " states=" +
+                 std::to_string(r.t.size()));
 }
 
 void control_step(benchmark::State& state, const std::string& scenario) {
-  Recorded r = record(scenario);
+  const Recorded& r = recorded(scenario);
+  auto controller = hitrack::make_controller(r.scenario);
   Eigen::VectorXd tau(r.q.front().size());
   std::size_t k = 0;
   for (auto _ : state) {
-    r.controller->step(r.t[k], r.q[k], r.qd[k], tau);
+    controller->step(r.t[k], r.q[k], r.qd[k], tau);
     benchmark::DoNotOptimize(tau.data());
     if (++k == r.t.size()) k = 0;
   }
+  label(state, r);
 }
 
-}  // namespace
+void model_phase(benchmark::State& state, const std::string& scenario) {
+  const Recorded& r = recorded(scenario);
+  auto controller = hitrack::make_controller(r.scenario);
+  std::unique_ptr<hitrack::RobotModel> model = controller->model().clone();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    model->update(r.q[k], r.qd[k]);
+    benchmark::DoNotOptimize(model->coriolis().data());
+    if (++k == r.t.size()) k = 0;
+  }
+  label(state, r);
+}
 
-BENCHMARK_CAPTURE(control_step, fig4d_total, std::string("fig4d"))
-    ->Name("BM_ControlStep/fig4d/total");
-BENCHMARK_CAPTURE(control_step, fig4c_total, std::string("fig4c"))
-    ->Name("BM_ControlStep/fig4c/total");
-// the [13] baseline up to its singular stop (square stack, m = n = 2)
-BENCHMARK_CAPTURE(control_step, fig4b_total, std::string("fig4b"))
-    ->Name("BM_ControlStep/fig4b_baseline/total");
+// What: 0 = task updates and references, 1 = references only, 2 = task updates only.
+void task_phase(benchmark::State& state, const std::string& scenario, int what) {
+  const Recorded& r = recorded(scenario);
+  auto controller = hitrack::make_controller(r.scenario);
+  std::unique_ptr<hitrack::RobotModel> model = controller->model().clone();
+  const auto& stack = controller->stack();
+  const hitrack::StackLayout& L = controller->layout();
+  Eigen::VectorXd x(L.total), xd(L.total), xdv(L.total), xdd(L.total), err(L.total);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const double t = r.t[k];
+    if (what != 1) model->update(r.q[k], r.qd[k]);  // not timed
+    const auto start = Clock::now();
+    for (std::size_t i = 0; i < stack.size(); ++i) {
+      const int o = L.offsets[i], mi = L.dims[i];
+      if (what != 1) {
+        stack[i].task->update(*model, t);
+        x.segment(o, mi) = stack[i].task->value();
+      }
+      if (what != 2)
+        stack[i].reference->evaluate(t, xd.segment(o, mi), xdv.segment(o, mi),
+                                     xdd.segment(o, mi));
+      if (what != 1)
+        stack[i].task->difference(x.segment(o, mi), xd.segment(o, mi), err.segment(o, mi));
+    }
+    benchmark::DoNotOptimize(err.data());
+    benchmark::DoNotOptimize(xdd.data());
+    const auto stop = Clock::now();
+    state.SetIterationTime(std::chrono::duration<double>(stop - start).count());
+    if (++k == r.t.size()) k = 0;
+  }
+  label(state, r);
+}
+
+void hierarchy_phase(benchmark::State& state, const std::string& scenario) {
+  const Recorded& r = recorded(scenario);
+  hitrack::Hierarchy h(static_cast<int>(r.q.front().size()), hitrack::StackLayout(r.dims),
+                       r.threshold);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    h.compute(r.M[k], r.Mdot[k], r.J[k], r.Jdot[k]);
+    benchmark::DoNotOptimize(h.result().T_dot.data());
+    if (++k == r.t.size()) k = 0;
+  }
+  label(state, r);
+}
+
+// The matrix work of TrackingController::evaluate_law (law (20), damping
+// D′ = 5Λ, K′ = 100 E as in every scenario timed here), same sizes and the
+// same Eigen expressions, on the decomposition of the recorded state.
+void law_replica(benchmark::State& state, const std::string& scenario) {
+  const Recorded& r = recorded(scenario);
+  const int n = static_cast<int>(r.q.front().size());
+  hitrack::StackLayout L(r.dims);
+  const int m = L.total;
+  hitrack::Hierarchy h(n, L, r.threshold);
+  Eigen::MatrixXd nm(n, m), Lambda(m, m), Gamma(m, m), Gamma_d(m, m), D(m, m), K(m, m),
+      Kdot(m, m), mm(m, m), mm2(m, m);
+  const Eigen::MatrixXd Kp = 100.0 * Eigen::MatrixXd::Identity(m, m);
+  Eigen::VectorXd v(m), w(m), wdot(m), vd(m), vd_dot(m), vr(m), vr_dot(m), s(m), xt_dot(m),
+      f(m), mv(m), tau(n);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    h.compute(r.M[k], r.Mdot[k], r.J[k], r.Jdot[k]);  // not timed
+    const auto start = Clock::now();
+    const hitrack::StackDecomposition& d = h.result();
+    const Eigen::MatrixXd& M = r.M[k];
+    const Eigen::MatrixXd& C = r.C[k];
+    const Eigen::VectorXd& qd = r.qd[k];
+    const Eigen::VectorXd& xd_d = r.xd_desired[k];
+    const Eigen::VectorXd& x_err = r.error[k];
+    nm.noalias() = M * d.jbar_pinv;
+    Lambda.noalias() = d.jbar_pinv.transpose() * nm;
+    nm.noalias() = C * d.jbar_pinv;
+    nm.noalias() += M * d.jbar_pinv_dot;
+    Gamma.noalias() = d.jbar_pinv.transpose() * nm;
+    Gamma_d.setZero();
+    D.setZero();
+    for (int i = 0; i < L.count(); ++i) {
+      const int o = L.offsets[i], mi = L.dims[i];
+      Gamma_d.block(o, o, mi, mi) = Gamma.block(o, o, mi, mi);
+      D.block(o, o, mi, mi) = 5.0 * Lambda.block(o, o, mi, mi);
+    }
+    v.noalias() = d.jbar * qd;
+    w = xd_d;
+    d.T.triangularView<Eigen::UnitLower>().solveInPlace(w);
+    vd.noalias() = d.Pi * w;
+    mm.noalias() = Kp * d.Pi;
+    K.noalias() = d.Pi * mm;
+    vr = vd;
+    vr.noalias() -= K * x_err;
+    s = v - vr;
+    wdot = r.xdd_desired[k];
+    wdot.noalias() -= d.T_dot * w;
+    d.T.triangularView<Eigen::UnitLower>().solveInPlace(wdot);
+    vd_dot.noalias() = d.Pi_dot * w;
+    vd_dot.noalias() += d.Pi * wdot;
+    Kdot.noalias() = d.Pi_dot * mm;
+    mm2.noalias() = Kp * d.Pi_dot;
+    Kdot.noalias() += d.Pi * mm2;
+    xt_dot.noalias() = r.J[k] * qd;
+    xt_dot -= xd_d;
+    vr_dot = vd_dot;
+    vr_dot.noalias() -= Kdot * x_err;
+    vr_dot.noalias() -= K * xt_dot;
+    mm2.noalias() = D * d.Pi;
+    D.noalias() = d.Pi * mm2;
+    f.noalias() = Lambda * vr_dot;
+    f.noalias() += Gamma_d * vr;
+    mv = v;
+    f.noalias() += Gamma * mv;
+    f.noalias() -= Gamma_d * mv;
+    f.noalias() -= D * s;
+    tau = r.g[k];
+    tau.noalias() += d.jbar.transpose() * f;
+    benchmark::DoNotOptimize(tau.data());
+    const auto stop = Clock::now();
+    state.SetIterationTime(std::chrono::duration<double>(stop - start).count());
+    if (++k == r.t.size()) k = 0;
+  }
+  label(state, r);
+}
+
+const bool registered = [] {
+  // the proposed controller; fig6: iiwa 14 (KDL model), m = 17
+  for (const char* s : {"fig4d", "fig6"}) {
+    const std::string name(s), prefix = "BM_ControlStep/" + name;
+    benchmark::RegisterBenchmark((prefix + "/total").c_str(),
+                                 [name](benchmark::State& st) { control_step(st, name); });
+    benchmark::RegisterBenchmark((prefix + "/model").c_str(),
+                                 [name](benchmark::State& st) { model_phase(st, name); });
+    benchmark::RegisterBenchmark((prefix + "/tasks").c_str(),
+                                 [name](benchmark::State& st) { task_phase(st, name, 0); })
+        ->UseManualTime();
+    benchmark::RegisterBenchmark((prefix + "/references").c_str(),
+                                 [name](benchmark::State& st) { task_phase(st, name, 1); })
+        ->UseManualTime();
+    benchmark::RegisterBenchmark((prefix + "/task_updates").c_str(),
+                                 [name](benchmark::State& st) { task_phase(st, name, 2); })
+        ->UseManualTime();
+    benchmark::RegisterBenchmark((prefix + "/hierarchy").c_str(),
+                                 [name](benchmark::State& st) { hierarchy_phase(st, name); });
+    benchmark::RegisterBenchmark((prefix + "/law_replica").c_str(),
+                                 [name](benchmark::State& st) { law_replica(st, name); })
+        ->UseManualTime();
+  }
+  benchmark::RegisterBenchmark("BM_ControlStep/fig4c/total",
+                               [](benchmark::State& st) { control_step(st, "fig4c"); });
+  // the [13] baseline up to its singular stop (square stack, m = n = 2)
+  benchmark::RegisterBenchmark("BM_ControlStep/fig4b_baseline/total",
+                               [](benchmark::State& st) { control_step(st, "fig4b"); });
+  return true;
+}();
+
+}  // namespace
