@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 
+#include "hitrack/io/model_check.hpp"
 #include "hitrack/model/kdl_model.hpp"
 #include "hitrack/model/native_model.hpp"
 #include "hitrack/model/planar_arm.hpp"
@@ -425,6 +426,21 @@ TEST(NativeModel, Planar2rEqualsTheClosedFormPlanarArm) {
       EXPECT_LT(max_abs(a.jacobian_dot - b.jacobian_dot), 1e-12);
     }
   }
+}
+
+// `hitrack model-check` carries the native backend as a third column.
+TEST(NativeModel, ModelCheckComparesItWithMujoco) {
+  ModelCheckOptions o;
+  o.urdf_path = robot_path("panda");
+  o.samples = 20;
+  const ModelCheckReport r = check_model(o);
+  EXPECT_TRUE(r.passed());
+  for (const QuantityCheck& q : r.quantities) {
+    EXPECT_LE(q.native_max_rel_error, 1e-9) << q.name;
+    EXPECT_TRUE(q.native_passed) << q.name;
+  }
+  EXPECT_NE(format_text(r).find("native rel. err"), std::string::npos);
+  EXPECT_NE(format_json(r).find("\"native_max_rel_error\""), std::string::npos);
 }
 
 // The lumping of fixed links: the mixed chain's link frames sit where the fixed

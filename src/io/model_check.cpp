@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hitrack/model/kdl_model.hpp"
+#include "hitrack/model/native_model.hpp"
 #include "hitrack/sim/mujoco_model.hpp"
 
 namespace hitrack {
@@ -76,7 +77,7 @@ const char* kRowNames[6] = {"vx", "vy", "vz", "wx", "wy", "wz"};
 
 bool ModelCheckReport::passed() const {
   for (const QuantityCheck& q : quantities)
-    if (!q.passed) return false;
+    if (!q.passed || !q.native_passed) return false;
   return true;
 }
 
@@ -103,6 +104,9 @@ ModelCheckReport check_model(const ModelCheckOptions& o) {
   const int n = kdl.dof();
   const int tip = kdl.find_frame(o.tip);
   kdl.request_frame(tip);
+  NativeModel native(o.urdf_path, o.base, o.tip, o.gravity);
+  const int native_tip = native.find_frame(o.tip);
+  native.request_frame(native_tip);
   std::vector<int> chain_frames;
   for (const std::string& l : kdl.chain_links()) {
     chain_frames.push_back(kdl.find_frame(l));
@@ -168,6 +172,7 @@ ModelCheckReport check_model(const ModelCheckOptions& o) {
       qd(i) = std::uniform_real_distribution<double>(-v, v)(rng);
     }
     kdl.update(q, qd);
+    native.update(q, qd);
     mj.evaluate(q, qd);
 
     // M
@@ -219,12 +224,40 @@ ModelCheckReport check_model(const ModelCheckOptions& o) {
                g15(f.jacobian(r, c)) + ", MuJoCo " + g15(J(r, c));
       });
     }
+    // the native backend against MuJoCo, with the same measures
+    {
+      auto worse = [](QuantityCheck& c, double r) {
+        if (!(r <= c.native_max_rel_error)) c.native_max_rel_error = r;  // NaN sticks
+      };
+      const Eigen::MatrixXd& A = native.inertia();
+      worse(checks[0],
+            rel((A - mj.inertia()).norm(), A.norm(), mj.inertia().norm(), floor_inertia));
+      const Eigen::VectorXd native_bias = native.coriolis() * qd + native.gravity();
+      worse(checks[1], rel((native_bias - mj.bias()).norm(), native_bias.norm(), mj.bias().norm(),
+                           floor_torque));
+      worse(checks[2], rel((native.gravity() - mj.gravity()).norm(), native.gravity().norm(),
+                           mj.gravity().norm(), floor_torque));
+      const FrameKinematics& nf = native.frame(native_tip);
+      const Eigen::Vector3d pa = nf.pose.translation(), pb = pose.translation();
+      const double angle = Eigen::AngleAxisd(nf.pose.linear().transpose() * pose.linear()).angle();
+      worse(checks[3], std::max(rel((pa - pb).norm(), pa.norm(), pb.norm(), floor_length), angle));
+      worse(checks[4], rel((nf.jacobian - J).norm(), nf.jacobian.norm(), J.norm(), floor_jacobian));
+    }
   }
-  for (QuantityCheck& c : checks) c.passed = c.max_rel_error <= o.tolerance;  // NaN fails
+  for (QuantityCheck& c : checks) {
+    c.passed = c.max_rel_error <= o.tolerance;  // NaN fails
+    c.native_passed = c.native_max_rel_error <= o.tolerance;
+  }
   report.quantities = checks;
 
   // ---- what disagrees
   if (!report.passed()) {
+    for (const QuantityCheck& q : report.quantities)
+      if (q.passed && !q.native_passed)
+        report.explanations.push_back(
+            "the native backend differs from MuJoCo on " + q.description +
+            " (largest relative error " + g3(q.native_max_rel_error) +
+            ") while URDF/KDL agrees with MuJoCo: a defect of NativeModel, not of the URDF");
     kdl.update(Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n));
     mj.evaluate(Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n));
     const std::set<std::string> full = links_with_full_inertia(o.urdf_path);
@@ -312,14 +345,17 @@ std::string format_text(const ModelCheckReport& r) {
     << ")\n";
   s << "relative error = |KDL - MuJoCo| / max(|KDL|, |MuJoCo|, 1e-6 x robot scale)\n\n";
   char line[200];
-  std::snprintf(line, sizeof line, "  %-26s %15s %15s %8s  %s\n", "quantity", "max rel. error",
-                "max abs. error", "worst", "");
+  std::snprintf(line, sizeof line, "  %-26s %15s %15s %8s  %-4s %15s  %s\n", "quantity",
+                "max rel. error", "max abs. error", "worst", "", "native rel. err", "");
   s << line;
   for (const QuantityCheck& q : r.quantities) {
-    std::snprintf(line, sizeof line, "  %-26s %15.3e %15.3e %8d  %s\n", q.description.c_str(),
-                  q.max_rel_error, q.max_abs_error, q.worst_sample, q.passed ? "ok" : "FAIL");
+    std::snprintf(line, sizeof line, "  %-26s %15.3e %15.3e %8d  %-4s %15.3e  %s\n",
+                  q.description.c_str(), q.max_rel_error, q.max_abs_error, q.worst_sample,
+                  q.passed ? "ok" : "FAIL", q.native_max_rel_error,
+                  q.native_passed ? "ok" : "FAIL");
     s << line;
   }
+  s << "(native rel. err: the native spatial-algebra backend against MuJoCo, same measure)\n";
   s << "\nworst states:\n";
   for (const QuantityCheck& q : r.quantities) {
     s << "  " << q.description << ": sample " << q.worst_sample
@@ -331,8 +367,10 @@ std::string format_text(const ModelCheckReport& r) {
     s << "PASS: every relative error <= " << g3(r.tolerance) << "\n";
   } else {
     std::vector<std::string> failed;
-    for (const QuantityCheck& q : r.quantities)
+    for (const QuantityCheck& q : r.quantities) {
       if (!q.passed) failed.push_back(q.description);
+      if (q.passed && !q.native_passed) failed.push_back(q.description + " (native backend)");
+    }
     s << "FAIL: " << join(failed, "; ") << " above the tolerance " << g3(r.tolerance) << "\n";
     s << "what disagrees:\n";
     for (const std::string& e : r.explanations) s << "  - " << e << "\n";
@@ -351,6 +389,8 @@ std::string format_json(const ModelCheckReport& r) {
                           {"max_rel_error", q.max_rel_error},
                           {"max_abs_error", q.max_abs_error},
                           {"passed", q.passed},
+                          {"native_max_rel_error", q.native_max_rel_error},
+                          {"native_passed", q.native_passed},
                           {"worst_sample", q.worst_sample},
                           {"worst_state", {{"q", vec(q.worst_q)}, {"qd", vec(q.worst_qd)}}},
                           {"worst_entry", q.worst_entry}};

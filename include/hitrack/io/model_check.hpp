@@ -9,6 +9,10 @@
 //   tip_pose  pose of the tip frame: position, and the angle of R_kdlᵀ R_mujoco
 //   tip_jacobian  6×n Jacobian of the tip frame            (mj_jacBody)
 //
+// A third column compares the native spatial-algebra backend (NativeModel) with
+// MuJoCo the same way, so that the check also covers the faster backend; a
+// quantity passes when both backends are within the tolerance.
+//
 // Per state, the relative error of a quantity with values A (KDL) and B (MuJoCo)
 // is ‖A − B‖_F / max(‖A‖_F, ‖B‖_F, floor), where floor = 1e-6 × a scale of the
 // robot (m L² for M, m L (|gravity| + L v²) for torques, L for positions and
@@ -53,6 +57,9 @@ struct QuantityCheck {
   /// The entry that differs most at the worst state, with both values.
   std::string worst_entry;
   bool passed = true;
+  /// The same comparison for NativeModel against MuJoCo (largest relative error).
+  double native_max_rel_error = 0.0;
+  bool native_passed = true;
 };
 
 /// A chain link whose rigid-body inertia in MuJoCo differs from the URDF's.
