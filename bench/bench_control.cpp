@@ -16,6 +16,7 @@
 //                                   (private, so it cannot be called alone) on the
 //                                   recorded decomposition; total − model − tasks −
 //                                   hierarchy is the other estimate of the law
+//   BM_TruncatedPinv/<m>x7           one per-task SVD + derivative, for the hierarchy's split
 //
 // The phases that need an untimed preparation per iteration (tasks,
 // task_updates, law_replica) use manual timing (two steady_clock reads per
@@ -25,6 +26,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <string>
@@ -32,6 +34,7 @@
 
 #include "hitrack/hierarchy.hpp"
 #include "hitrack/io/scenario.hpp"
+#include "hitrack/math/truncated_pinv.hpp"
 #include "hitrack/sim/simulator.hpp"
 
 namespace {
@@ -171,8 +174,18 @@ void task_phase(benchmark::State& state, const std::string& scenario, int what) 
 
 void hierarchy_phase(benchmark::State& state, const std::string& scenario) {
   const Recorded& r = recorded(scenario);
-  hitrack::Hierarchy h(static_cast<int>(r.q.front().size()), hitrack::StackLayout(r.dims),
-                       r.threshold);
+  const int n = static_cast<int>(r.q.front().size());
+  hitrack::Hierarchy h(n, hitrack::StackLayout(r.dims), r.threshold);
+  // how many tasks per step get an SVD (the others are skipped by Proposition 3)
+  long decomposed = 0;
+  for (std::size_t k = 0; k < r.t.size(); ++k) {
+    h.compute(r.M[k], r.Mdot[k], r.J[k], r.Jdot[k]);
+    int rank = 0;
+    for (int rank_i : h.result().ranks) {
+      if (rank < n) ++decomposed;
+      rank += rank_i;
+    }
+  }
   std::size_t k = 0;
   for (auto _ : state) {
     h.compute(r.M[k], r.Mdot[k], r.J[k], r.Jdot[k]);
@@ -180,6 +193,22 @@ void hierarchy_phase(benchmark::State& state, const std::string& scenario) {
     if (++k == r.t.size()) k = 0;
   }
   label(state, r);
+  state.counters["svds_per_step"] = static_cast<double>(decomposed) / r.t.size();
+}
+
+// One TruncatedPinv::compute + derivative of an m×n matrix (what the hierarchy
+// does per task that is not skipped), at random full-rank B, Ḃ.
+void truncated_pinv(benchmark::State& state) {
+  const int m = static_cast<int>(state.range(0)), n = static_cast<int>(state.range(1));
+  std::srand(3);
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(m, n), Bdot = Eigen::MatrixXd::Random(m, n);
+  hitrack::TruncatedPinv tp(m, n);
+  Eigen::MatrixXd pinv(n, m), pinv_dot(n, m);
+  for (auto _ : state) {
+    tp.compute(B, 0.05, pinv);
+    tp.derivative(Bdot, pinv_dot);
+    benchmark::DoNotOptimize(pinv_dot.data());
+  }
 }
 
 // The matrix work of TrackingController::evaluate_law (law (20), damping
@@ -281,6 +310,11 @@ const bool registered = [] {
                                  [name](benchmark::State& st) { law_replica(st, name); })
         ->UseManualTime();
   }
+  // per-task SVD cost inside the hierarchy: m_i × 7 as in fig6
+  for (int m : {1, 3, 7})
+    benchmark::RegisterBenchmark(("BM_TruncatedPinv/" + std::to_string(m) + "x7").c_str(),
+                                 truncated_pinv)
+        ->Args({m, 7});
   benchmark::RegisterBenchmark("BM_ControlStep/fig4c/total",
                                [](benchmark::State& st) { control_step(st, "fig4c"); });
   // the [13] baseline up to its singular stop (square stack, m = n = 2)
