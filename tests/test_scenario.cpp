@@ -373,8 +373,26 @@ simulation: {duration: 0.1}
 )";
   const Scenario s = load_scenario((dir / "s.yaml").string());
   EXPECT_EQ(s.robot.kind, RobotDescription::Kind::Urdf);
-  EXPECT_EQ(s.model->backend(), "kdl");
+  EXPECT_EQ(s.model->backend(), "native");  // the default URDF backend
   EXPECT_EQ(s.dof(), 2);
+  // KDL stays selectable as the reference backend; anything else is an error
+  std::ofstream(dir / "k.yaml") << R"(robot: {urdf: arm.urdf, base: base, tip: ee, backend: kdl}
+stack: [{type: position, frame: ee, components: [x, y], reference: {constant: [0.6, 0.4]}}]
+initial: {q: [0.1, 1.0]}
+simulation: {duration: 0.1}
+)";
+  EXPECT_EQ(load_scenario((dir / "k.yaml").string()).model->backend(), "kdl");
+  std::ofstream(dir / "b.yaml") << R"(robot: {urdf: arm.urdf, base: base, tip: ee, backend: rbdl}
+stack: [{type: position, frame: ee, components: [x, y], reference: {constant: [0.6, 0.4]}}]
+initial: {q: [0.1, 1.0]}
+)";
+  try {
+    load_scenario((dir / "b.yaml").string());
+    ADD_FAILURE() << "an unknown backend was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.key_path(), "robot.backend");
+    EXPECT_EQ(e.message(), "expected 'native' or 'kdl', got 'rbdl' (line 1)");
+  }
   EXPECT_EQ(make_plant(s)->name(), "model");
   // the same robot simulated by MuJoCo from the same file
   std::ofstream(dir / "m.yaml") << R"(robot: {urdf: arm.urdf, base: base, tip: ee}

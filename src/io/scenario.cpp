@@ -12,6 +12,7 @@
 #include <Eigen/Cholesky>
 
 #include "hitrack/model/kdl_model.hpp"
+#include "hitrack/model/native_model.hpp"
 #include "hitrack/reference/reference.hpp"
 #include "hitrack/reference/task_mapped_reference.hpp"
 #include "hitrack/sim/model_plant.hpp"
@@ -109,7 +110,7 @@ void read_robot(const YamlValue& v, const fs::path& base_directory, Scenario& s)
     s.robot.planar = parameters;
     return;
   }
-  v.allow_keys({"urdf", "base", "tip", "gravity"});
+  v.allow_keys({"urdf", "base", "tip", "gravity", "backend"});
   const YamlValue urdf = v.get("urdf");
   fs::path path = urdf.text();
   if (path.is_relative()) path = base_directory / path;
@@ -121,9 +122,20 @@ void read_robot(const YamlValue& v, const fs::path& base_directory, Scenario& s)
   s.robot.base = v.get("base").text();
   s.robot.tip = v.get("tip").text();
   if (auto g = v.find("gravity")) s.robot.gravity = g->vector(3);
+  // the native spatial-algebra backend is the default (same results as KDL to
+  // ~1e-14, an order of magnitude faster); KDL stays available as the reference
+  if (auto b = v.find("backend")) {
+    s.robot.backend = b->text();
+    if (s.robot.backend != "native" && s.robot.backend != "kdl")
+      b->fail("expected 'native' or 'kdl', got '" + s.robot.backend + "'");
+  }
   try {
-    s.model =
-        std::make_shared<KdlModel>(s.robot.urdf_path, s.robot.base, s.robot.tip, s.robot.gravity);
+    if (s.robot.backend == "kdl")
+      s.model = std::make_shared<KdlModel>(s.robot.urdf_path, s.robot.base, s.robot.tip,
+                                           s.robot.gravity);
+    else
+      s.model = std::make_shared<NativeModel>(s.robot.urdf_path, s.robot.base, s.robot.tip,
+                                              s.robot.gravity);
   } catch (const std::exception& e) {
     // the model's message names the file and what is wrong in it
     v.fail(e.what());

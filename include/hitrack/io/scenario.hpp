@@ -55,6 +55,7 @@ struct RobotDescription {
   std::string urdf_path;                     // Kind::Urdf, absolute
   std::string base, tip;                     // Kind::Urdf
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  // Kind::Urdf (world frame)
+  std::string backend = "native";            // Kind::Urdf: "native" (NativeModel) or "kdl"
 };
 
 /// How a run's chart-free errors are measured (the `metrics` section; Fig. 7):
