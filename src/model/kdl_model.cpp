@@ -22,23 +22,17 @@
 #include <kdl/jntarray.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
 
+#include "urdf_support.hpp"
+
 namespace hitrack {
 
 namespace {
 
+using namespace urdf_support;
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // ------------------------------------------------------------ conversions
-Eigen::Isometry3d to_eigen(const urdf::Pose& pose) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() =
-      Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
-          .normalized()
-          .toRotationMatrix();
-  t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
-  return t;
-}
-
 KDL::Frame to_kdl(const Eigen::Isometry3d& t) {
   const Eigen::Matrix3d& r = t.linear();
   return KDL::Frame(KDL::Rotation(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0),
@@ -55,133 +49,7 @@ Eigen::Matrix3d to_eigen(const KDL::Rotation& r) {
   return m;
 }
 
-const char* joint_type_name(int type) {
-  switch (type) {
-    case urdf::Joint::REVOLUTE:
-      return "revolute";
-    case urdf::Joint::CONTINUOUS:
-      return "continuous";
-    case urdf::Joint::PRISMATIC:
-      return "prismatic";
-    case urdf::Joint::FLOATING:
-      return "floating";
-    case urdf::Joint::PLANAR:
-      return "planar";
-    case urdf::Joint::FIXED:
-      return "fixed";
-    default:
-      return "unknown";
-  }
-}
-
 bool is_moving(const urdf::Joint& joint) { return joint.type != urdf::Joint::FIXED; }
-
-std::string join(const std::vector<std::string>& names, const std::string& sep = ", ",
-                 std::size_t max_names = 40) {
-  std::string out;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    if (i == max_names) {
-      out += sep + "... (" + std::to_string(names.size() - max_names) + " more)";
-      break;
-    }
-    out += (i ? sep : "") + names[i];
-  }
-  return out;
-}
-
-// Collects what urdfdom reports through console_bridge while it parses, so that
-// the exception can say it (instead of urdfdom printing it to stderr).
-class CollectingOutputHandler : public console_bridge::OutputHandler {
- public:
-  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) messages.push_back(text);
-  }
-  std::vector<std::string> messages;
-};
-
-urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const std::string& source) {
-  // console_bridge's handler is process-global: parse one model at a time
-  static std::mutex mutex;
-  std::lock_guard<std::mutex> lock(mutex);
-  CollectingOutputHandler handler;
-  console_bridge::useOutputHandler(&handler);
-  urdf::ModelInterfaceSharedPtr model;
-  try {
-    model = urdf::parseURDF(xml);
-  } catch (const std::exception& e) {
-    handler.messages.push_back(e.what());
-    model.reset();
-  }
-  console_bridge::restorePreviousOutputHandler();
-  if (!model) {
-    std::string why =
-        handler.messages.empty() ? "urdfdom gave no reason" : join(handler.messages, "; ", 10);
-    throw std::invalid_argument(source +
-                                ": not a valid URDF (malformed XML or a missing "
-                                "required element/attribute): " +
-                                why);
-  }
-  return model;
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    throw std::runtime_error(path + ": cannot open the URDF file (" +
-                             (err ? std::strerror(err) : "unknown error") + ")");
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Mass, first moment and rotational inertia about the origin of a rigid body,
-// in one frame; links fixed together add up.
-struct BodyInertia {
-  double m = 0.0;
-  Eigen::Vector3d h = Eigen::Vector3d::Zero();   // m · com
-  Eigen::Matrix3d io = Eigen::Matrix3d::Zero();  // about the frame origin
-
-  // Adds a body of mass m, centre of mass c and inertia ic about c (both in the
-  // frame `t` maps from): parallel-axis theorem after rotating into this frame.
-  void add(const Eigen::Isometry3d& t, double mass, const Eigen::Vector3d& c,
-           const Eigen::Matrix3d& ic) {
-    const Eigen::Vector3d cw = t * c;
-    const Eigen::Matrix3d icw = t.linear() * ic * t.linear().transpose();
-    m += mass;
-    h += mass * cw;
-    io += icw + mass * (cw.squaredNorm() * Eigen::Matrix3d::Identity() - cw * cw.transpose());
-  }
-  Eigen::Vector3d com() const { return m > 0 ? Eigen::Vector3d(h / m) : Eigen::Vector3d::Zero(); }
-  Eigen::Matrix3d inertia_com() const {
-    const Eigen::Vector3d c = com();
-    return io - m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
-  }
-};
-
-// Checks a URDF <inertial> and adds it (given in the frame of its link, which
-// `t` maps into the accumulating frame) to `acc`. URDF gives the inertia about
-// the centre of mass in the axes of <inertial><origin>.
-void add_inertial(const urdf::Inertial& in, const Eigen::Isometry3d& t, const std::string& source,
-                  const std::string& link, BodyInertia& acc) {
-  const Eigen::Isometry3d origin = to_eigen(in.origin);
-  Eigen::Matrix3d ic;
-  ic << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-  if (!std::isfinite(in.mass) || !ic.allFinite() || !origin.matrix().allFinite())
-    throw std::invalid_argument(source + ": link '" + link + "' has a non-finite mass or inertia");
-  if (in.mass < 0)
-    throw std::invalid_argument(source + ": link '" + link + "' has a negative mass (" +
-                                std::to_string(in.mass) + " kg)");
-  const double min_eig =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(ic).eigenvalues().minCoeff();
-  if (min_eig < -1e-12 * std::max(1.0, ic.trace()))
-    throw std::invalid_argument(source + ": the inertia of link '" + link +
-                                "' is not positive semi-definite (smallest principal moment " +
-                                std::to_string(min_eig) + " kg m^2)");
-  const Eigen::Matrix3d ic_link = origin.linear() * ic * origin.linear().transpose();
-  acc.add(t, in.mass, origin.translation(), ic_link);
-}
 
 }  // namespace
 
@@ -264,17 +132,16 @@ struct KdlModel::Impl {
   // link `link` but not on the chain as frames on it, and adds their inertia to
   // `body` (null for the base, whose mass does not matter).
   void attach_fixed_links(const urdf::Link& link, const std::set<std::string>& on_chain,
-                          BodyInertia* body) {
+                          LinkInertiaSum* body) {
     std::function<void(const urdf::Link&, const Eigen::Isometry3d&)> visit =
         [&](const urdf::Link& l, const Eigen::Isometry3d& t) {
           for (const urdf::LinkSharedPtr& child : l.child_links) {
             if (on_chain.count(child->name)) continue;
             // moving joints off the chain were rejected before
             const Eigen::Isometry3d tc =
-                t * to_eigen(child->parent_joint->parent_to_joint_origin_transform);
+                t * to_isometry(child->parent_joint->parent_to_joint_origin_transform);
             fixed_frames.push_back({child->name, link.name, tc});
-            if (body && child->inertial)
-              add_inertial(*child->inertial, tc, source, child->name, *body);
+            if (body && child->inertial) body->add(*child->inertial, tc, source, child->name);
             visit(*child, tc);
           }
         };
@@ -307,7 +174,7 @@ std::unique_ptr<KdlModel::Impl> KdlModel::Impl::build(const std::string& xml,
   for (const auto& [role, name] : {std::pair<std::string, std::string>{"base", base}, {"tip", tip}})
     if (!model->getLink(name))
       throw std::invalid_argument(source + ": no link named '" + name + "' (the " + role +
-                                  " link); the URDF's links are: " + join(all_links));
+                                  " link); the URDF's links are: " + join_names(all_links));
   if (base == tip)
     throw std::invalid_argument(source + ": the base and tip links are the same link '" + base +
                                 "'; the chain needs at least one joint between them");
@@ -322,8 +189,8 @@ std::unique_ptr<KdlModel::Impl> KdlModel::Impl::build(const std::string& xml,
       std::vector<std::string> names;
       for (auto it = path.rbegin(); it != path.rend(); ++it) names.push_back((*it)->name);
       std::string what = source + ": the tip link '" + tip + "' is not below the base link '" +
-                         base + "' (the path from the root to the tip is " + join(names, " -> ") +
-                         ")";
+                         base + "' (the path from the root to the tip is " +
+                         join_names(names, " -> ") + ")";
       bool tip_above_base = false;
       for (urdf::LinkConstSharedPtr b = model->getLink(base); b; b = b->getParent())
         if (b->name == tip) tip_above_base = true;
@@ -369,7 +236,7 @@ std::unique_ptr<KdlModel::Impl> KdlModel::Impl::build(const std::string& xml,
   for (std::size_t s = 1; s < chain_links.size(); ++s) {
     const urdf::Link& link = *chain_links[s];
     const urdf::Joint& joint = *link.parent_joint;
-    const Eigen::Isometry3d origin = to_eigen(joint.parent_to_joint_origin_transform);
+    const Eigen::Isometry3d origin = to_isometry(joint.parent_to_joint_origin_transform);
     const KDL::Frame f_origin = to_kdl(origin);
 
     if (joint.mimic)
@@ -420,13 +287,12 @@ std::unique_ptr<KdlModel::Impl> KdlModel::Impl::build(const std::string& xml,
     }
 
     // its own inertia plus that of the links fixed to it off the chain
-    BodyInertia body;
-    if (link.inertial)
-      add_inertial(*link.inertial, Eigen::Isometry3d::Identity(), source, link.name, body);
+    LinkInertiaSum body;
+    if (link.inertial) body.add(*link.inertial, Eigen::Isometry3d::Identity(), source, link.name);
     impl->attach_fixed_links(link, on_chain, &body);
     LinkInertia li;
     li.link = link.name;
-    li.mass = body.m;
+    li.mass = body.mass;
     li.com = body.com();
     li.inertia_com = body.inertia_com();
     impl->inertias.push_back(li);
@@ -456,7 +322,8 @@ std::unique_ptr<KdlModel::Impl> KdlModel::Impl::build(const std::string& xml,
   }
   if (impl->dof() == 0)
     throw std::invalid_argument(source + ": the chain from '" + base + "' to '" + tip +
-                                "' has no moving joint (links " + join(impl->links, " -> ") + ")");
+                                "' has no moving joint (links " + join_names(impl->links, " -> ") +
+                                ")");
   impl->init_workspace();
   return impl;
 }
@@ -464,7 +331,7 @@ std::unique_ptr<KdlModel::Impl> KdlModel::Impl::build(const std::string& xml,
 // ------------------------------------------------------------ KdlModel
 KdlModel::KdlModel(const std::string& urdf_path, const std::string& base, const std::string& tip,
                    const Eigen::Vector3d& gravity)
-    : KdlModel(Impl::build(read_file(urdf_path), urdf_path, base, tip, gravity)) {}
+    : KdlModel(Impl::build(read_urdf_file(urdf_path), urdf_path, base, tip, gravity)) {}
 
 KdlModel KdlModel::from_string(const std::string& urdf_xml, const std::string& base,
                                const std::string& tip, const Eigen::Vector3d& gravity,
@@ -499,7 +366,7 @@ void KdlModel::check_state_size(Eigen::Index size, const std::string& what) cons
   if (size == dof()) return;
   throw std::invalid_argument(impl_->source + ": the chain from '" + impl_->base + "' to '" +
                               impl_->tip + "' has " + std::to_string(dof()) + " joints (" +
-                              join(impl_->joint_names) + ") but " + what + " has " +
+                              join_names(impl_->joint_names) + ") but " + what + " has " +
                               std::to_string(size) + " entries");
 }
 

@@ -16,126 +16,17 @@
 #include <urdf_parser/urdf_parser.h>
 #include <Eigen/Eigenvalues>
 
+#include "urdf_support.hpp"
+
 namespace hitrack {
 
 namespace {
 
+using namespace urdf_support;
 using spatial::SpatialInertia;
 using spatial::Vector6d;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-Eigen::Isometry3d pose_of(const urdf::Pose& pose) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() =
-      Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
-          .normalized()
-          .toRotationMatrix();
-  t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
-  return t;
-}
-
-const char* type_name(int type) {
-  switch (type) {
-    case urdf::Joint::REVOLUTE:
-      return "revolute";
-    case urdf::Joint::CONTINUOUS:
-      return "continuous";
-    case urdf::Joint::PRISMATIC:
-      return "prismatic";
-    case urdf::Joint::FLOATING:
-      return "floating";
-    case urdf::Joint::PLANAR:
-      return "planar";
-    case urdf::Joint::FIXED:
-      return "fixed";
-    default:
-      return "unknown";
-  }
-}
-
-std::string joined(const std::vector<std::string>& names, const std::string& separator = ", ") {
-  std::string out;
-  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? separator : "") + names[i];
-  return out;
-}
-
-// urdfdom reports its parse errors through console_bridge; keep them for the
-// exception instead of letting them go to stderr.
-class MessageCollector : public console_bridge::OutputHandler {
- public:
-  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) messages.push_back(text);
-  }
-  std::vector<std::string> messages;
-};
-
-urdf::ModelInterfaceSharedPtr parse(const std::string& xml, const std::string& source) {
-  // the console_bridge handler is process-global: one parse at a time
-  static std::mutex mutex;
-  std::lock_guard<std::mutex> lock(mutex);
-  MessageCollector collector;
-  console_bridge::useOutputHandler(&collector);
-  urdf::ModelInterfaceSharedPtr model;
-  try {
-    model = urdf::parseURDF(xml);
-  } catch (const std::exception& e) {
-    collector.messages.push_back(e.what());
-    model.reset();
-  }
-  console_bridge::restorePreviousOutputHandler();
-  if (!model)
-    throw std::invalid_argument(
-        source + ": not a valid URDF (malformed XML or a missing required element/attribute): " +
-        (collector.messages.empty() ? std::string("urdfdom gave no reason")
-                                    : joined(collector.messages, "; ")));
-  return model;
-}
-
-std::string file_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    throw std::runtime_error(path + ": cannot open the URDF file (" +
-                             (err ? std::strerror(err) : "unknown error") + ")");
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// Mass, first moment and inertia about the origin of a body frame; the links
-// lumped into one body add up here.
-struct InertiaSum {
-  double mass = 0.0;
-  Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d about_origin = Eigen::Matrix3d::Zero();
-
-  // Adds a link's <inertial>, the link frame given by `body_from_link`.
-  void add(const urdf::Inertial& in, const Eigen::Isometry3d& body_from_link,
-           const std::string& source, const std::string& link) {
-    const Eigen::Isometry3d origin = body_from_link * pose_of(in.origin);
-    Eigen::Matrix3d ic;
-    ic << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-    if (!std::isfinite(in.mass) || !ic.allFinite() || !origin.matrix().allFinite())
-      throw std::invalid_argument(source + ": link '" + link +
-                                  "' has a non-finite mass or inertia");
-    if (in.mass < 0)
-      throw std::invalid_argument(source + ": link '" + link + "' has a negative mass (" +
-                                  std::to_string(in.mass) + " kg)");
-    const double smallest =
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(ic).eigenvalues().minCoeff();
-    if (smallest < -1e-12 * std::max(1.0, ic.trace()))
-      throw std::invalid_argument(source + ": the inertia of link '" + link +
-                                  "' is not positive semi-definite (smallest principal moment " +
-                                  std::to_string(smallest) + " kg m^2)");
-    const Eigen::Vector3d c = origin.translation();
-    mass += in.mass;
-    first_moment += in.mass * c;
-    about_origin += origin.linear() * ic * origin.linear().transpose() +
-                    in.mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
-  }
-};
 
 bool is_ancestor(const urdf::ModelInterface& model, const std::string& ancestor,
                  const std::string& link) {
@@ -162,16 +53,17 @@ NativeModel::Description NativeModel::describe(const std::string& xml, const std
                                                const Eigen::Vector3d& gravity) {
   if (!gravity.allFinite())
     throw std::invalid_argument(source + ": the gravity vector must be finite");
-  const urdf::ModelInterfaceSharedPtr model = parse(xml, source);
+  const urdf::ModelInterfaceSharedPtr model = parse_urdf(xml, source);
 
   std::vector<std::string> all_links;
   for (const auto& entry : model->links_) all_links.push_back(entry.first);
   if (!model->getLink(base))
-    throw std::invalid_argument(source + ": no link named '" + base +
-                                "' (the base link); the URDF's links are: " + joined(all_links));
+    throw std::invalid_argument(
+        source + ": no link named '" + base +
+        "' (the base link); the URDF's links are: " + join_names(all_links));
   if (!model->getLink(tip))
     throw std::invalid_argument(source + ": no link named '" + tip +
-                                "' (the tip link); the URDF's links are: " + joined(all_links));
+                                "' (the tip link); the URDF's links are: " + join_names(all_links));
   if (base == tip)
     throw std::invalid_argument(source + ": the base and tip links are the same link '" + base +
                                 "'; the chain needs at least one joint between them");
@@ -185,7 +77,7 @@ NativeModel::Description NativeModel::describe(const std::string& xml, const std
       for (const auto& c : chain) path.push_back(c->name);
       throw std::invalid_argument(
           source + ": the tip link '" + tip + "' is not below the base link '" + base +
-          "' (the path from the root to the tip is " + joined(path, " -> ") + ")" +
+          "' (the path from the root to the tip is " + join_names(path, " -> ") + ")" +
           (is_ancestor(*model, tip, base)
                ? "; '" + base + "' is below '" + tip + "': swap the base and the tip?"
                : std::string()));
@@ -216,8 +108,8 @@ NativeModel::Description NativeModel::describe(const std::string& xml, const std
               "so that every moving joint is on the chain, or make the branch's joints fixed";
     throw std::invalid_argument(source + ": hitrack needs a serial chain from '" + base + "' to '" +
                                 tip + "' holding every moving joint, but " +
-                                type_name(joint->type) + " joint '" + name + "' moves link '" +
-                                joint->child_link_name + "' and " + where);
+                                joint_type_name(joint->type) + " joint '" + name +
+                                "' moves link '" + joint->child_link_name + "' and " + where);
   }
 
   Description d;
@@ -225,19 +117,19 @@ NativeModel::Description NativeModel::describe(const std::string& xml, const std
   d.base = base;
   d.tip = tip;
   d.gravity = gravity;
-  std::vector<InertiaSum> sums;
+  std::vector<LinkInertiaSum> sums;
 
   // Registers the links fixed to chain link `link` off the chain as frames on
   // it; their inertia goes to `sum` (null: fixed to the base) through
   // `body_from_link`.
   auto attach_fixed = [&](const urdf::Link& link, const Eigen::Isometry3d& body_from_link,
-                          InertiaSum* sum) {
+                          LinkInertiaSum* sum) {
     std::function<void(const urdf::Link&, const Eigen::Isometry3d&)> visit =
         [&](const urdf::Link& l, const Eigen::Isometry3d& link_from_l) {
           for (const urdf::LinkSharedPtr& child : l.child_links) {
             if (on_chain.count(child->name)) continue;
             const Eigen::Isometry3d link_from_child =
-                link_from_l * pose_of(child->parent_joint->parent_to_joint_origin_transform);
+                link_from_l * to_isometry(child->parent_joint->parent_to_joint_origin_transform);
             d.fixed_frames.push_back({child->name, link.name, link_from_child});
             if (sum && child->inertial)
               sum->add(*child->inertial, body_from_link * link_from_child, source, child->name);
@@ -255,7 +147,7 @@ NativeModel::Description NativeModel::describe(const std::string& xml, const std
   for (std::size_t s = 1; s < chain.size(); ++s) {
     const urdf::Link& link = *chain[s];
     const urdf::Joint& joint = *link.parent_joint;
-    const Eigen::Isometry3d origin = pose_of(joint.parent_to_joint_origin_transform);
+    const Eigen::Isometry3d origin = to_isometry(joint.parent_to_joint_origin_transform);
     if (joint.mimic)
       throw std::invalid_argument(source + ": joint '" + joint.name + "' mimics joint '" +
                                   joint.mimic->joint_name +
@@ -294,22 +186,24 @@ NativeModel::Description NativeModel::describe(const std::string& xml, const std
       body = static_cast<int>(d.bodies.size()) - 1;
       body_from_link = Eigen::Isometry3d::Identity();
     } else {
-      throw std::invalid_argument(source + ": joint '" + joint.name + "' is " + type_name(type) +
+      throw std::invalid_argument(source + ": joint '" + joint.name + "' is " +
+                                  joint_type_name(type) +
                                   "; hitrack models revolute, continuous, prismatic and fixed "
                                   "joints only");
     }
     d.links.push_back(link.name);
     d.link_frames.push_back({body, body_from_link});
-    InertiaSum* sum = body >= 0 ? &sums[body] : nullptr;
+    LinkInertiaSum* sum = body >= 0 ? &sums[body] : nullptr;
     if (sum && link.inertial) sum->add(*link.inertial, body_from_link, source, link.name);
     attach_fixed(link, body_from_link, sum);
   }
   if (d.bodies.empty())
     throw std::invalid_argument(source + ": the chain from '" + base + "' to '" + tip +
-                                "' has no moving joint (links " + joined(d.links, " -> ") + ")");
+                                "' has no moving joint (links " + join_names(d.links, " -> ") +
+                                ")");
 
   for (std::size_t k = 0; k < d.bodies.size(); ++k) {
-    const InertiaSum& sum = sums[k];
+    const LinkInertiaSum& sum = sums[k];
     if (!(sum.mass > 0)) {
       const urdf::LinkConstSharedPtr link = model->getLink(d.bodies[k].link);
       throw std::invalid_argument(
@@ -339,7 +233,7 @@ Eigen::VectorXd to_vector(const std::vector<double>& v) {
 // ------------------------------------------------------------ construction
 NativeModel::NativeModel(const std::string& urdf_path, const std::string& base,
                          const std::string& tip, const Eigen::Vector3d& gravity)
-    : NativeModel(describe(file_text(urdf_path), urdf_path, base, tip, gravity)) {}
+    : NativeModel(describe(read_urdf_file(urdf_path), urdf_path, base, tip, gravity)) {}
 
 NativeModel NativeModel::from_string(const std::string& urdf_xml, const std::string& base,
                                      const std::string& tip, const Eigen::Vector3d& gravity,
