@@ -13,39 +13,16 @@
 
 #include "hitrack/model/kdl_model.hpp"
 #include "hitrack/model/planar_arm.hpp"
+#include "robot_test_support.hpp"
 
-// ---------------------------------------------------------------- allocation counter
-// Every heap allocation of the process goes through malloc/calloc/realloc
-// (operator new, Eigen, KDL, std containers), so counting them here proves
-// that update() allocates nothing.
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-}
-namespace {
-bool g_count_allocations = false;
-long g_allocations = 0;
-}  // namespace
-extern "C" void* malloc(size_t n) {
-  if (g_count_allocations) ++g_allocations;
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(size_t n, size_t m) {
-  if (g_count_allocations) ++g_allocations;
-  return __libc_calloc(n, m);
-}
-extern "C" void* realloc(void* p, size_t n) {
-  if (g_count_allocations) ++g_allocations;
-  return __libc_realloc(p, n);
-}
+#include "allocation_counter.hpp"
 
 namespace hitrack {
 namespace {
 
-std::string robot_path(const std::string& name) {
-  return std::string(HITRACK_SOURCE_DIR) + "/robots/" + name + ".urdf";
-}
+using test::expect_message;
+using test::robot_path;
+using test::write_temp;
 
 Eigen::VectorXd random_state(std::mt19937& rng, const RobotModel& m) {
   Eigen::VectorXd q(m.dof());
@@ -68,27 +45,6 @@ double max_abs(const Eigen::MatrixXd& a) { return a.size() ? a.cwiseAbs().maxCoe
 
 Eigen::Vector3d vee(const Eigen::Matrix3d& s) {
   return 0.5 * Eigen::Vector3d(s(2, 1) - s(1, 2), s(0, 2) - s(2, 0), s(1, 0) - s(0, 1));
-}
-
-// Expects `f()` to throw E with a message containing every piece of `parts`.
-template <typename E, typename F>
-void expect_message(F f, const std::vector<std::string>& parts) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception";
-  } catch (const E& e) {
-    const std::string what = e.what();
-    for (const std::string& p : parts)
-      EXPECT_NE(what.find(p), std::string::npos) << "'" << p << "' not in: " << what;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "wrong exception type: " << e.what();
-  }
-}
-
-std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
-  std::ofstream(path) << text;
-  return path;
 }
 
 // A three-joint test robot with what the project's files lack: a prismatic
@@ -280,17 +236,17 @@ TEST_P(EachRobot, UpdateAllocatesNothing) {
   const Eigen::VectorXd q = random_state(rng, *m), qd = random_velocity(rng, m->dof());
   m->update(q, qd);  // warm-up
   g_allocations = 0;
-  g_count_allocations = true;
+  g_counting = true;
   {
     std::vector<double> probe(100);
     (void)probe;
   }  // the counter sees allocations
-  g_count_allocations = false;
+  g_counting = false;
   ASSERT_GT(g_allocations, 0);
   g_allocations = 0;
-  g_count_allocations = true;
+  g_counting = true;
   for (int i = 0; i < 10; ++i) m->update(q, qd);
-  g_count_allocations = false;
+  g_counting = false;
   EXPECT_EQ(g_allocations, 0);
 }
 

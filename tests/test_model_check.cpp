@@ -13,19 +13,14 @@
 #include <nlohmann/json.hpp>
 
 #include "hitrack/io/model_check.hpp"
+#include "robot_test_support.hpp"
 
 namespace hitrack {
 namespace {
 
-std::string robot_path(const std::string& name) {
-  return std::string(HITRACK_SOURCE_DIR) + "/robots/" + name + ".urdf";
-}
-
-std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
-  std::ofstream(path) << text;
-  return path;
-}
+using test::expect_message;
+using test::robot_path;
+using test::write_temp;
 
 std::string read(const std::string& path) {
   std::ifstream in(path);

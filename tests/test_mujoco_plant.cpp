@@ -12,40 +12,21 @@
 #include "hitrack/sim/model_plant.hpp"
 #include "hitrack/sim/mujoco_model.hpp"
 #include "hitrack/sim/mujoco_plant.hpp"
+#include "robot_test_support.hpp"
 
 namespace hitrack {
 namespace {
 
-std::string robot_path(const std::string& name) {
-  return std::string(HITRACK_SOURCE_DIR) + "/robots/" + name + ".urdf";
-}
+using test::expect_message;
+using test::robot_path;
+using test::write_temp;
 
 std::string read(const std::string& path) {
   std::ifstream in(path);
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
-  std::ofstream(path) << text;
-  return path;
-}
-
 double max_abs(const Eigen::MatrixXd& a) { return a.size() ? a.cwiseAbs().maxCoeff() : 0.0; }
-
-template <typename E, typename F>
-void expect_message(F f, const std::vector<std::string>& parts) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception";
-  } catch (const E& e) {
-    const std::string what = e.what();
-    for (const std::string& p : parts)
-      EXPECT_NE(what.find(p), std::string::npos) << "'" << p << "' not in: " << what;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "wrong exception type: " << e.what();
-  }
-}
 
 // A torque that changes every step, the same for both plants.
 Eigen::VectorXd torque(int n, int step) {

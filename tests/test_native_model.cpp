@@ -19,44 +19,16 @@
 #include "hitrack/model/native_model.hpp"
 #include "hitrack/model/planar_arm.hpp"
 #include "hitrack/sim/mujoco_model.hpp"
+#include "robot_test_support.hpp"
 
-// ---------------------------------------------------------------- allocation counter
-// Every heap allocation of the process (operator new included) ends in malloc,
-// calloc or realloc; counting them proves that update() allocates nothing.
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-}
-namespace {
-bool g_counting = false;
-long g_allocations = 0;
-}  // namespace
-extern "C" void* malloc(size_t n) {
-  if (g_counting) ++g_allocations;
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(size_t n, size_t m) {
-  if (g_counting) ++g_allocations;
-  return __libc_calloc(n, m);
-}
-extern "C" void* realloc(void* p, size_t n) {
-  if (g_counting) ++g_allocations;
-  return __libc_realloc(p, n);
-}
+#include "allocation_counter.hpp"
 
 namespace hitrack {
 namespace {
 
-std::string robot_path(const std::string& name) {
-  return std::string(HITRACK_SOURCE_DIR) + "/robots/" + name + ".urdf";
-}
-
-std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
-  std::ofstream(path) << text;
-  return path;
-}
+using test::expect_message;
+using test::robot_path;
+using test::write_temp;
 
 Eigen::VectorXd random_position(std::mt19937& rng, const RobotModel& m) {
   Eigen::VectorXd q(m.dof());
@@ -85,20 +57,6 @@ double max_abs(const Eigen::MatrixXd& a) { return a.size() ? a.cwiseAbs().maxCoe
 
 Eigen::Vector3d vee(const Eigen::Matrix3d& s) {
   return 0.5 * Eigen::Vector3d(s(2, 1) - s(1, 2), s(0, 2) - s(2, 0), s(1, 0) - s(0, 1));
-}
-
-template <typename E, typename F>
-void expect_message(F f, const std::vector<std::string>& parts) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception";
-  } catch (const E& e) {
-    const std::string what = e.what();
-    for (const std::string& p : parts)
-      EXPECT_NE(what.find(p), std::string::npos) << "'" << p << "' not in: " << what;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "wrong exception type: " << e.what();
-  }
 }
 
 // A test chain with what the project's robots lack: a fixed link between the

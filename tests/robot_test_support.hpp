@@ -1,0 +1,39 @@
+#pragma once
+// Helpers of the tests of the URDF backends, the MuJoCo plant and model-check.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace hitrack::test {
+
+/// robots/<name>.urdf of the source tree.
+inline std::string robot_path(const std::string& name) {
+  return std::string(HITRACK_SOURCE_DIR) + "/robots/" + name + ".urdf";
+}
+
+/// Writes `text` to a file in the test's temporary folder; returns its path.
+inline std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+/// Expects `f()` to throw E with a message containing every piece of `parts`.
+template <typename E, typename F>
+void expect_message(F f, const std::vector<std::string>& parts) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception";
+  } catch (const E& e) {
+    const std::string what = e.what();
+    for (const std::string& p : parts)
+      EXPECT_NE(what.find(p), std::string::npos) << "'" << p << "' not in: " << what;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "wrong exception type: " << e.what();
+  }
+}
+
+}  // namespace hitrack::test
