@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages hitrack needs (only those missing).
 set -euo pipefail
+# MuJoCo's CMake config needs the qhull headers and OpenGL development files,
+# which libmujoco-dev does not depend on. URDF files are read with urdfdom and
+# turned into KDL chains by the project itself (kdl_parser's Debian CMake
+# config drags in ROS packages that do not configure here).
 packages=(
   build-essential cmake pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libmujoco-dev libqhull-dev liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev
+  libmujoco-dev libqhull-dev libopengl-dev libgl-dev liborocos-kdl-dev liburdfdom-dev
   python3 python3-matplotlib python3-numpy
 )
 missing=()
