@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -14,9 +17,17 @@ inline std::string robot_path(const std::string& name) {
   return std::string(HITRACK_SOURCE_DIR) + "/robots/" + name + ".urdf";
 }
 
-/// Writes `text` to a file in the test's temporary folder; returns its path.
+/// A temporary folder of this process: ctest runs the tests of one binary as
+/// parallel processes, which must not share file names.
+inline std::string process_temp_dir() {
+  const std::string dir = ::testing::TempDir() + "hitrack_test_" + std::to_string(::getpid()) + "/";
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+/// Writes `text` to a file in this process's temporary folder; returns its path.
 inline std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
+  const std::string path = process_temp_dir() + name;
   std::ofstream(path) << text;
   return path;
 }

@@ -33,7 +33,7 @@ struct CliResult {
 };
 
 CliResult run_cli(const std::string& args) {
-  const std::string err_path = ::testing::TempDir() + "model_check_stderr.txt";
+  const std::string err_path = test::process_temp_dir() + "model_check_stderr.txt";
   const std::string command = std::string(HITRACK_CLI) + " model-check " + args + " 2>" + err_path;
   CliResult r;
   FILE* pipe = popen(command.c_str(), "r");
