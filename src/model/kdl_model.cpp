@@ -247,26 +247,13 @@ std::unique_ptr<KdlModel::Impl> KdlModel::Impl::build(const std::string& xml,
     const int type = joint.type;
     if (type == urdf::Joint::REVOLUTE || type == urdf::Joint::CONTINUOUS ||
         type == urdf::Joint::PRISMATIC) {
-      Eigen::Vector3d axis(joint.axis.x, joint.axis.y, joint.axis.z);
-      if (!(axis.norm() > 1e-12) || !axis.allFinite())
-        throw std::invalid_argument(source + ": joint '" + joint.name + "' has a zero axis");
-      axis.normalize();
+      const Eigen::Vector3d axis = joint_axis(joint, source);
       const Eigen::Vector3d axis_parent = origin.linear() * axis;
       kdl_joint = KDL::Joint(
           joint.name, f_origin.p, KDL::Vector(axis_parent.x(), axis_parent.y(), axis_parent.z()),
           type == urdf::Joint::PRISMATIC ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
-      double lo = -kInf, hi = kInf, eff = kInf;
-      if (joint.limits) {
-        if (type != urdf::Joint::CONTINUOUS) {
-          lo = joint.limits->lower;
-          hi = joint.limits->upper;
-          if (!(lo <= hi))
-            throw std::invalid_argument(source + ": joint '" + joint.name + "' has lower limit " +
-                                        std::to_string(lo) + " above its upper limit " +
-                                        std::to_string(hi));
-        }
-        if (joint.limits->effort > 0) eff = joint.limits->effort;
-      }
+      const JointLimits limits = joint_limits(joint, source);
+      const double lo = limits.lower, hi = limits.upper, eff = limits.effort;
       impl->segment_of_joint.push_back(static_cast<int>(s) - 1);
       impl->prismatic.push_back(type == urdf::Joint::PRISMATIC);
       impl->joint_names.push_back(joint.name);

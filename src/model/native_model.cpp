@@ -157,26 +157,14 @@ NativeModel::Description NativeModel::describe(const std::string& xml, const std
       body_from_link = body_from_link * origin;
     } else if (type == urdf::Joint::REVOLUTE || type == urdf::Joint::CONTINUOUS ||
                type == urdf::Joint::PRISMATIC) {
-      Eigen::Vector3d axis(joint.axis.x, joint.axis.y, joint.axis.z);
-      if (!axis.allFinite() || !(axis.norm() > 1e-12))
-        throw std::invalid_argument(source + ": joint '" + joint.name + "' has a zero axis");
+      const Eigen::Vector3d axis = joint_axis(joint, source);
       Body b;
       b.link = link.name;
       b.tree = body_from_link * origin;
-      b.axis = axis.normalized();
+      b.axis = axis;
       b.prismatic = type == urdf::Joint::PRISMATIC;
-      double lo = -kInf, hi = kInf, eff = kInf;
-      if (joint.limits) {
-        if (type != urdf::Joint::CONTINUOUS) {
-          lo = joint.limits->lower;
-          hi = joint.limits->upper;
-          if (!(lo <= hi))
-            throw std::invalid_argument(source + ": joint '" + joint.name + "' has lower limit " +
-                                        std::to_string(lo) + " above its upper limit " +
-                                        std::to_string(hi));
-        }
-        if (joint.limits->effort > 0) eff = joint.limits->effort;
-      }
+      const JointLimits limits = joint_limits(joint, source);
+      const double lo = limits.lower, hi = limits.upper, eff = limits.effort;
       d.bodies.push_back(b);
       d.joint_names.push_back(joint.name);
       d.lower.push_back(lo);

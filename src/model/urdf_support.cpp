@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
@@ -99,6 +100,29 @@ std::string join_names(const std::vector<std::string>& names, const std::string&
     out += (i ? separator : "") + names[i];
   }
   return out;
+}
+
+Eigen::Vector3d joint_axis(const urdf::Joint& joint, const std::string& source) {
+  const Eigen::Vector3d axis(joint.axis.x, joint.axis.y, joint.axis.z);
+  if (!axis.allFinite() || !(axis.norm() > 1e-12))
+    throw std::invalid_argument(source + ": joint '" + joint.name + "' has a zero axis");
+  return axis.normalized();
+}
+
+JointLimits joint_limits(const urdf::Joint& joint, const std::string& source) {
+  const double inf = std::numeric_limits<double>::infinity();
+  JointLimits l{-inf, inf, inf};
+  if (!joint.limits) return l;
+  if (joint.type != urdf::Joint::CONTINUOUS) {
+    l.lower = joint.limits->lower;
+    l.upper = joint.limits->upper;
+    if (!(l.lower <= l.upper))
+      throw std::invalid_argument(source + ": joint '" + joint.name + "' has lower limit " +
+                                  std::to_string(l.lower) + " above its upper limit " +
+                                  std::to_string(l.upper));
+  }
+  if (joint.limits->effort > 0) l.effort = joint.limits->effort;
+  return l;
 }
 
 void LinkInertiaSum::add(const urdf::Inertial& in, const Eigen::Isometry3d& body_from_link,

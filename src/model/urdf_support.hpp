@@ -30,6 +30,17 @@ const char* joint_type_name(int type);
 std::string join_names(const std::vector<std::string>& names, const std::string& separator = ", ",
                        std::size_t max_names = 40);
 
+/// The unit axis of a moving joint; throws std::invalid_argument for a zero or
+/// non-finite axis, naming `source` and the joint.
+Eigen::Vector3d joint_axis(const urdf::Joint& joint, const std::string& source);
+
+/// Position limits (±inf for continuous joints or none given) and the effort
+/// limit (+inf if none or not positive) of a moving joint; throws for lower > upper.
+struct JointLimits {
+  double lower, upper, effort;
+};
+JointLimits joint_limits(const urdf::Joint& joint, const std::string& source);
+
 /// Mass, first moment and rotational inertia about the origin of a body frame;
 /// the links lumped into one body (fixed joints) add up here.
 struct LinkInertiaSum {
