@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "hitrack/hierarchy.hpp"
+#include "svd_reference_hierarchy.hpp"
 #include "test_support.hpp"
 
 using namespace hitrack;
@@ -94,7 +95,7 @@ Kind kind_of(int trial) { return static_cast<Kind>(trial % 3); }
 TEST(Hierarchy, Propositions1to3And5OnRandomStacks) {
   std::mt19937 rng(20);
   int stacks_with_truncation = 0, stacks_with_zero_tasks = 0;
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < 300; ++trial) {
     const int n = 2 + trial % 5;
     RandomStack s = random_stack(rng, n);
     const Eigen::VectorXd q = random_configuration(rng, n, kind_of(trial)),
@@ -227,6 +228,69 @@ TEST(Hierarchy, DerivativesMatchCentralDifferencesAtFixedRank) {
                 2e-6 * scale(hc.projector_dot(i)));
   }
   EXPECT_GT(checked, 80) << "skipped " << skipped;
+}
+
+// The weighted-coordinate computation (m_i×m_i eigenproblems) against the
+// direct transcription of (5)–(15) with n×n projectors and full SVDs, on the
+// random stacks above: every output, derivatives included. Configurations
+// with a singular value within 1e-6 of ε are left out (the rank may
+// legitimately differ there), so are ε = 0 runs at exactly singular
+// configurations (the two round-off floors differ).
+TEST(Hierarchy, AgreesWithTheSvdTranscription) {
+  std::mt19937 rng(23);
+  int compared = 0, truncated = 0, skipped_tasks = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 2 + trial % 6;
+    RandomStack s = random_stack(rng, n);
+    const Kind kind = kind_of(trial);
+    const double eps = (trial / 3) % 4 == 3 ? 0.0 : 0.05;
+    if (eps == 0.0 && kind == Kind::singular) continue;
+    const Eigen::VectorXd q = random_configuration(rng, n, kind), qd = random_vector(rng, n, -1, 1);
+    Evaluated e = evaluate(s, q, qd);
+    Hierarchy fast(n, s.layout, eps);
+    SvdHierarchy ref(n, s.layout, eps);
+    ASSERT_TRUE(fast.compute(e.M, e.Mdot, e.J, e.Jdot));
+    ASSERT_TRUE(ref.compute(e.M, e.Mdot, e.J, e.Jdot));
+    const StackDecomposition &a = fast.result(), &b = ref.result();
+    bool near = false;
+    for (int i = 0; i < s.layout.count(); ++i)
+      near |= std::abs(b.smallest_retained[i] - eps) < 1e-6 ||
+              std::abs(b.largest_discarded[i] - eps) < 1e-6;
+    if (near) continue;
+    ++compared;
+    ASSERT_EQ(a.ranks, b.ranks) << "trial " << trial;
+    EXPECT_EQ(a.total_rank, b.total_rank);
+    auto close = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+      return max_abs(x - y) <= 1e-9 * std::max(1.0, max_abs(y));
+    };
+    EXPECT_TRUE(close(a.jbar, b.jbar)) << "J̄, trial " << trial;
+    EXPECT_TRUE(close(a.jbar_dot, b.jbar_dot)) << "d(J̄), trial " << trial;
+    EXPECT_TRUE(close(a.jbar_pinv, b.jbar_pinv)) << "J̄⁺, trial " << trial;
+    EXPECT_TRUE(close(a.jbar_pinv_dot, b.jbar_pinv_dot)) << "d(J̄⁺), trial " << trial;
+    EXPECT_TRUE(close(a.T, b.T)) << "T, trial " << trial;
+    EXPECT_TRUE(close(a.T_dot, b.T_dot)) << "Ṫ, trial " << trial;
+    EXPECT_TRUE(close(a.Pi, b.Pi)) << "Π, trial " << trial;
+    EXPECT_TRUE(close(a.Pi_dot, b.Pi_dot)) << "Π̇, trial " << trial;
+    for (int i = 0; i <= s.layout.count(); ++i) {
+      EXPECT_TRUE(close(fast.projector(i), ref.projector(i))) << "P_" << i << ", trial " << trial;
+      EXPECT_TRUE(close(fast.projector_dot(i), ref.projector_dot(i)))
+          << "Ṗ_" << i << ", trial " << trial;
+    }
+    for (int i = 0; i < s.layout.count(); ++i) {
+      if (b.ranks[i] > 0) {
+        EXPECT_NEAR(a.smallest_retained[i], b.smallest_retained[i],
+                    1e-9 * std::max(1.0, b.smallest_retained[i]));
+      }
+      if (b.largest_discarded[i] > 1e-6) {
+        ++truncated;
+        EXPECT_NEAR(a.largest_discarded[i], b.largest_discarded[i], 1e-9);
+      }
+    }
+    skipped_tasks += s.layout.count() - fast.decomposed_tasks();
+  }
+  EXPECT_GT(compared, 200);
+  EXPECT_GT(truncated, 20) << "discarded singular values in (1e-6, ε] must occur";
+  EXPECT_GT(skipped_tasks, 50) << "Proposition-3 skips must occur";
 }
 
 TEST(Hierarchy, StretchedArmHandsTheLostDirectionToTheNextTask) {

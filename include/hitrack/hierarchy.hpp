@@ -14,18 +14,31 @@
 // is zero (the tasks above use up all n DoF, Proposition 3) the remaining tasks
 // have J̄ = J̄⁺ = 0 and are skipped without an SVD.
 //
+// How it is computed. In the coordinates weighted by R (M = RᵀR, Cholesky),
+// P_{i−1} becomes the orthogonal projector Q_{i−1} = R P_{i−1} R⁻¹ and
+//   B_i = J_i R⁻¹,  Y_i = Q_{i−1} B_iᵀ (= (J̄_i R⁻¹)ᵀ),  K_i = Y_iᵀ Y_i (m_i×m_i),
+//   (J̄_i R⁻¹)⁺_ε = Y_i K_i⁺   with K_i⁺ truncated at ε² (TruncatedGramPinv),
+//   J̄_i⁺ = R⁻¹ Y_i K_i⁺,  Q_i = Q_{i−1} − Y_i K_i⁺ Y_iᵀ   (6),  Π_i = K_i K_i⁺.
+// Every per-task eigenproblem is m_i×m_i and every product O(n² m_i), so a
+// step costs O(n² m) plus the small eigenproblems, instead of an n×n SVD and
+// n×n×n projector products per task. (Squaring singular values into K keeps
+// ε-level truncation exact to round-off; it only raises the round-off floor of
+// the rank to about √(n·u)·‖J_i R⁻¹‖, see compute().)
+//
 // Time derivatives are exact at the current instant (no differencing):
-//   Ṁ = C + Cᵀ;  Ṙ R⁻¹ = Φ(R⁻ᵀ Ṁ R⁻¹), Φ = upper triangle with halved diagonal;
-//   d(R⁻¹) = −R⁻¹ Ṙ R⁻¹;  B = J̄_i R⁻¹, Ḃ = d(J̄_i) R⁻¹ + J̄_i d(R⁻¹);
-//   d(J̄_i⁺) = d(R⁻¹) B⁺_ε + R⁻¹ d(B⁺_ε)  (TruncatedPinv::derivative);
-//   d(J̄_i) = J̇_i P_{i−1} + J_i Ṗ_{i−1},
-//   Ṗ_i = Ṗ_{i−1}(E − J̄_i⁺J̄_i) − P_{i−1}(d(J̄_i⁺) J̄_i + J̄_i⁺ d(J̄_i)).
+//   Ṁ = C + Cᵀ;  X = Ṙ R⁻¹ = Φ(R⁻ᵀ Ṁ R⁻¹), Φ = upper triangle with halved diagonal;
+//   d(R⁻¹) = −R⁻¹ X;  Ḃ_i = J̇_i R⁻¹ + J_i d(R⁻¹);  Ẏ_i = Q̇_{i−1} B_iᵀ + Q_{i−1} Ḃ_iᵀ;
+//   K̇_i = Ẏ_iᵀ Y_i + Y_iᵀ Ẏ_i, d(K_i⁺) and Π̇_i from TruncatedGramPinv;
+//   d(J̄_i⁺) = d(R⁻¹) Y_i K_i⁺ + R⁻¹ (Ẏ_i K_i⁺ + Y_i d(K_i⁺));
+//   Q̇_i = Q̇_{i−1} − d(Y_i K_i⁺ Y_iᵀ);  J̄_i = Π_i Y_iᵀ R, d(J̄_i) by the product rule.
+// A task whose Jacobian is exactly zero (a gated-off chart) is skipped like a
+// Proposition-3 task.
 
 #include <vector>
 
 #include <Eigen/Cholesky>
 
-#include "hitrack/math/truncated_pinv.hpp"
+#include "hitrack/math/truncated_gram_pinv.hpp"
 #include "hitrack/stack_decomposition.hpp"
 
 namespace hitrack {
@@ -42,18 +55,25 @@ class Hierarchy final : public TaskSpaceDecomposition {
                const Eigen::Ref<const Eigen::MatrixXd>& Jdot) override;
 
   double threshold() const { return threshold_; }
-  /// P_i for i = 0 … r (P_0 = E), n×n, and its derivative.
-  const Eigen::MatrixXd& projector(int i) const { return P_[i]; }
-  const Eigen::MatrixXd& projector_dot(int i) const { return Pdot_[i]; }
+  /// P_i = R⁻¹ Q_i R (i = 0 … r, P_0 = E) and its derivative, n×n, at the last
+  /// compute(). For inspection and tests: these build n×n matrices.
+  Eigen::MatrixXd projector(int i) const;
+  Eigen::MatrixXd projector_dot(int i) const;
+  /// Number of tasks the last compute() decomposed (the others were skipped:
+  /// no DoF left (Proposition 3) or an exactly zero Jacobian).
+  int decomposed_tasks() const { return decomposed_; }
 
  private:
+  void clear_task(int i);
+
   double threshold_;
+  int decomposed_ = 0;
   Eigen::LLT<Eigen::MatrixXd> llt_;
-  Eigen::MatrixXd Rinv_, Rinv_dot_, S_, X_;           // n×n
-  std::vector<Eigen::MatrixXd> P_, Pdot_;             // r+1 of n×n
-  std::vector<TruncatedPinv> pinv_;                   // one per task, m_i×n
-  std::vector<Eigen::MatrixXd> B_, Bdot_, Bp_, Bpd_;  // per task: m_i×n, m_i×n, n×m_i, n×m_i
-  Eigen::MatrixXd nn_;                                // n×n scratch
+  Eigen::MatrixXd R_, Rinv_, Rinv_dot_, X_, nn_;  // n×n
+  std::vector<Eigen::MatrixXd> Q_, Qdot_;          // r+1 of n×n (weighted projectors)
+  std::vector<TruncatedGramPinv> gram_;            // one per task, m_i×m_i
+  // per task: m_i×n (B, Ḃ), n×m_i (Y, Ẏ, Y K⁺, its derivative), m_i×m_i (K, K̇, K⁺, d(K⁺))
+  std::vector<Eigen::MatrixXd> B_, Bdot_, Y_, Ydot_, W_, Wdot_, K_, Kdot_, Kp_, Kpdot_;
 };
 
 }  // namespace hitrack

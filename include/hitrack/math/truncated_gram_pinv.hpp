@@ -1,0 +1,74 @@
+#pragma once
+// Truncated pseudo-inverse of a symmetric positive semi-definite k×k matrix K
+// (a Gram matrix K = A Aᵀ), its projector Π = K K⁺ and their exact time
+// derivatives at fixed rank.
+//
+// K = U Λ Uᵀ (eigenvalues descending, U orthogonal k×k). The eigenvalues
+// λ_a > cut are retained (set 𝓡), the others (𝓓) count as zero:
+//   K⁺ = U_𝓡 Λ_𝓡⁻¹ U_𝓡ᵀ,   Π = U_𝓡 U_𝓡ᵀ.
+// With A's truncated inverse A⁺_ε = Aᵀ K⁺ (cut = ε²), this gives the truncated
+// Moore–Penrose inverse of a wide or tall A from a k×k eigenproblem, k the
+// number of rows of A — the hierarchy's way of keeping every per-task problem
+// as small as the task (m_i × m_i), whatever the number of joints.
+//
+// Derivatives, with H = Uᵀ K̇ U (first-order perturbation of the eigenvectors,
+// u̇_a = Σ_{b≠a} u_b H_ba / (λ_a − λ_b)):
+//   d(K⁺) = U X Uᵀ,  X_ab = −H_ab / (λ_a λ_b)               a, b ∈ 𝓡
+//                    X_aj = X_ja = H_aj / ((λ_a − λ_j) λ_a)   a ∈ 𝓡, j ∈ 𝓓
+//   Π̇     = U Y Uᵀ,  Y_aj = Y_ja = H_aj / (λ_a − λ_j)         a ∈ 𝓡, j ∈ 𝓓
+// Only differences between a retained and a discarded eigenvalue appear, never
+// between two retained ones, so repeated retained eigenvalues (a joint task,
+// K ∝ E) are harmless; the only ill-conditioning is at λ ≈ cut, where the
+// truncated inverse itself jumps.
+//
+// The eigenproblem is solved by Eigen's SelfAdjointEigenSolver on a matrix of
+// fixed capacity (k ≤ 8: no heap allocation at any size) and by a Jacobi SVD of
+// K for larger k. Construct once per size; decompose(), truncate() and the
+// evaluations after them allocate nothing.
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
+namespace hitrack {
+
+class TruncatedGramPinv {
+ public:
+  /// Largest k solved by the fixed-capacity eigensolver.
+  static constexpr int kSmallCapacity = 8;
+
+  explicit TruncatedGramPinv(int dim);
+  int dim() const { return dim_; }
+
+  /// Eigen-decomposes K (dim×dim, symmetric; only its lower triangle is read
+  /// for dim ≤ 8). Retains nothing until truncate().
+  void decompose(const Eigen::Ref<const Eigen::MatrixXd>& K);
+  /// Retains the eigenvalues > cut; returns the rank |𝓡|.
+  int truncate(double cut);
+
+  /// Eigenvalues of the last decompose(), descending.
+  const Eigen::VectorXd& eigenvalues() const { return lambda_; }
+  /// Orthonormal eigenvectors (columns, same order).
+  const Eigen::MatrixXd& eigenvectors() const { return U_; }
+  int rank() const { return rank_; }
+
+  /// K⁺ and Π = K K⁺ (both dim×dim, symmetric).
+  void pinv(Eigen::Ref<Eigen::MatrixXd> out);
+  void projector(Eigen::Ref<Eigen::MatrixXd> out) const;
+  /// d(K⁺) and Π̇ for K̇ (dim×dim, symmetric) at the retained rank.
+  void derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdot, Eigen::Ref<Eigen::MatrixXd> pinv_dot,
+                   Eigen::Ref<Eigen::MatrixXd> projector_dot);
+
+ private:
+  using SmallMatrix =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmallCapacity, kSmallCapacity>;
+  int dim_, rank_ = 0;
+  SmallMatrix small_input_;
+  Eigen::SelfAdjointEigenSolver<SmallMatrix> small_;
+  Eigen::MatrixXd large_input_;
+  Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::NoQRPreconditioner> large_;
+  Eigen::VectorXd lambda_;
+  Eigen::MatrixXd U_, H_, X_, Y_, W_;  // dim×dim
+};
+
+}  // namespace hitrack

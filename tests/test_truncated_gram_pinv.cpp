@@ -1,0 +1,114 @@
+// The truncated pseudo-inverse of a Gram matrix K = A Aᵀ, its projector and
+// their derivatives: against the SVD-based TruncatedPinv of A and against
+// central differences, on both eigensolver paths (k ≤ 8 and k > 8).
+#include <gtest/gtest.h>
+
+#include "hitrack/math/truncated_gram_pinv.hpp"
+#include "hitrack/math/truncated_pinv.hpp"
+#include "test_support.hpp"
+
+using hitrack::TruncatedGramPinv;
+using hitrack::TruncatedPinv;
+using hitrack::test::max_abs;
+using hitrack::test::random_matrix;
+
+namespace {
+
+// A(t) = A0 + t A1 with prescribed singular values of A0 (some below ε).
+struct Path {
+  Eigen::MatrixXd A0, A1;
+  Eigen::MatrixXd at(double t) const { return A0 + t * A1; }
+};
+
+Path with_singular_values(std::mt19937& rng, int m, int n, const Eigen::VectorXd& s) {
+  Eigen::JacobiSVD<Eigen::MatrixXd> a(random_matrix(rng, m, m), Eigen::ComputeFullU);
+  Eigen::JacobiSVD<Eigen::MatrixXd> b(random_matrix(rng, n, n), Eigen::ComputeFullU);
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(m, n);
+  for (int i = 0; i < s.size(); ++i) S(i, i) = s(i);
+  return {a.matrixU() * S * b.matrixU().transpose(), 0.1 * random_matrix(rng, m, n)};
+}
+
+Eigen::VectorXd spectrum(std::mt19937& rng, int count) {
+  // well inside the retained (> 0.3) or discarded (< 0.03) side of ε = 0.05
+  Eigen::VectorXd s(count);
+  std::uniform_real_distribution<double> big(0.3, 3.0), small(0.0, 0.03);
+  for (int i = 0; i < count; ++i) s(i) = (i % 3 == 2) ? small(rng) : big(rng);
+  return s;
+}
+
+}  // namespace
+
+TEST(TruncatedGramPinv, GivesTheTruncatedInverseOfTheFactor) {
+  std::mt19937 rng(5);
+  const double eps = 0.05;
+  for (auto [m, n] : {std::pair{1, 7}, {2, 7}, {3, 7}, {3, 3}, {6, 7}, {7, 7}, {7, 4}, {10, 12},
+                      {12, 9}}) {
+    const Path p = with_singular_values(rng, m, n, spectrum(rng, std::min(m, n)));
+    const Eigen::MatrixXd A = p.A0;
+    TruncatedPinv svd(m, n);
+    Eigen::MatrixXd expected(n, m);
+    const int rank = svd.compute(A, eps, expected);
+    TruncatedGramPinv g(m);
+    g.decompose(A * A.transpose());
+    EXPECT_EQ(g.truncate(eps * eps), rank) << m << "x" << n;
+    Eigen::MatrixXd Kp(m, m), Pi(m, m);
+    g.pinv(Kp);
+    g.projector(Pi);
+    EXPECT_LT(max_abs(A.transpose() * Kp - expected), 1e-10) << m << "x" << n;
+    EXPECT_LT(max_abs(Pi - A * expected), 1e-10) << m << "x" << n;
+    EXPECT_LT(max_abs(Pi * Pi - Pi), 1e-12);
+    // eigenvalues descending and equal to the squared singular values
+    for (int a = 0; a < std::min(m, n); ++a)
+      EXPECT_NEAR(g.eigenvalues()(a), svd.singular_values()(a) * svd.singular_values()(a), 1e-12);
+  }
+}
+
+TEST(TruncatedGramPinv, DerivativesMatchCentralDifferences) {
+  std::mt19937 rng(6);
+  const double eps = 0.05, h = 1e-6;
+  for (auto [m, n] : {std::pair{1, 7}, {2, 5}, {3, 7}, {5, 7}, {7, 7}, {7, 3}, {10, 12}}) {
+    const Path p = with_singular_values(rng, m, n, spectrum(rng, std::min(m, n)));
+    auto K = [&](double t) -> Eigen::MatrixXd { return p.at(t) * p.at(t).transpose(); };
+    const Eigen::MatrixXd Kdot = p.A1 * p.A0.transpose() + p.A0 * p.A1.transpose();
+    TruncatedGramPinv c(m), plus(m), minus(m);
+    c.decompose(K(0));
+    plus.decompose(K(h));
+    minus.decompose(K(-h));
+    const int rank = c.truncate(eps * eps);
+    ASSERT_EQ(plus.truncate(eps * eps), rank);
+    ASSERT_EQ(minus.truncate(eps * eps), rank);
+    Eigen::MatrixXd Kpd(m, m), Pid(m, m), a(m, m), b(m, m);
+    c.derivatives(Kdot, Kpd, Pid);
+    plus.pinv(a);
+    minus.pinv(b);
+    EXPECT_LT(max_abs(Kpd - (a - b) / (2 * h)), 1e-5 * std::max(1.0, max_abs(Kpd)))
+        << m << "x" << n;
+    plus.projector(a);
+    minus.projector(b);
+    EXPECT_LT(max_abs(Pid - (a - b) / (2 * h)), 1e-5 * std::max(1.0, max_abs(Pid)))
+        << m << "x" << n;
+  }
+}
+
+TEST(TruncatedGramPinv, RepeatedRetainedEigenvaluesAndRankZero) {
+  // K = E (a joint task): the derivative has no retained–retained difference
+  TruncatedGramPinv g(4);
+  g.decompose(Eigen::MatrixXd::Identity(4, 4));
+  EXPECT_EQ(g.truncate(0.0025), 4);
+  Eigen::MatrixXd Kdot = Eigen::MatrixXd::Zero(4, 4), Kpd(4, 4), Pid(4, 4);
+  Kdot(0, 1) = Kdot(1, 0) = 0.5;
+  Kdot(2, 2) = 1.0;
+  g.derivatives(Kdot, Kpd, Pid);
+  EXPECT_LT(max_abs(Kpd + Kdot), 1e-14);  // d(K⁻¹) = −K⁻¹ K̇ K⁻¹ at K = E
+  EXPECT_LT(max_abs(Pid), 1e-14);          // Π = E stays E
+
+  TruncatedGramPinv z(3);
+  z.decompose(1e-4 * Eigen::MatrixXd::Identity(3, 3));
+  EXPECT_EQ(z.truncate(0.0025), 0);
+  Eigen::MatrixXd Kp = Eigen::MatrixXd::Ones(3, 3), Pi = Eigen::MatrixXd::Ones(3, 3);
+  z.pinv(Kp);
+  z.projector(Pi);
+  EXPECT_EQ(max_abs(Kp), 0.0);
+  EXPECT_EQ(max_abs(Pi), 0.0);
+  EXPECT_THROW(TruncatedGramPinv(0), std::invalid_argument);
+}
