@@ -12,14 +12,13 @@
 //   BM_ControlStep/<s>/task_updates every task's update + difference alone (a gated task
 //                                   evaluates its desired-signal reference here)
 //   BM_ControlStep/<s>/hierarchy    Hierarchy::compute at the recorded M, Ṁ = C + Cᵀ, J, J̇
-//   BM_ControlStep/<s>/law_replica  the operations of TrackingController::evaluate_law
-//                                   (private, so it cannot be called alone) on the
-//                                   recorded decomposition; total − model − tasks −
-//                                   hierarchy is the other estimate of the law
-//   BM_TruncatedPinv/<m>x7           one per-task SVD + derivative, for the hierarchy's split
+//   BM_ControlStep/<s>/law          TrackingLaw::evaluate on the recorded state and its
+//                                   decomposition
+//   BM_TruncatedGramPinv/<m>         one per-task m×m eigenproblem + derivatives, for the
+//                                   hierarchy's split
 //
 // The phases that need an untimed preparation per iteration (tasks,
-// task_updates, law_replica) use manual timing (two steady_clock reads per
+// task_updates, law) use manual timing (two steady_clock reads per
 // iteration, about 20–40 ns).
 //
 //   ./build/bench/hitrack_bench --benchmark_filter=ControlStep --benchmark_format=json
@@ -34,7 +33,8 @@
 
 #include "hitrack/hierarchy.hpp"
 #include "hitrack/io/scenario.hpp"
-#include "hitrack/math/truncated_pinv.hpp"
+#include "hitrack/math/truncated_gram_pinv.hpp"
+#include "hitrack/tracking_law.hpp"
 #include "hitrack/sim/simulator.hpp"
 
 namespace {
@@ -176,15 +176,12 @@ void hierarchy_phase(benchmark::State& state, const std::string& scenario) {
   const Recorded& r = recorded(scenario);
   const int n = static_cast<int>(r.q.front().size());
   hitrack::Hierarchy h(n, hitrack::StackLayout(r.dims), r.threshold);
-  // how many tasks per step get an SVD (the others are skipped by Proposition 3)
+  // how many tasks per step get an eigenproblem (the others are skipped:
+  // Proposition 3 or gated off)
   long decomposed = 0;
   for (std::size_t k = 0; k < r.t.size(); ++k) {
     h.compute(r.M[k], r.Mdot[k], r.J[k], r.Jdot[k]);
-    int rank = 0;
-    for (int rank_i : h.result().ranks) {
-      if (rank < n) ++decomposed;
-      rank += rank_i;
-    }
+    decomposed += h.decomposed_tasks();
   }
   std::size_t k = 0;
   for (auto _ : state) {
@@ -193,92 +190,55 @@ void hierarchy_phase(benchmark::State& state, const std::string& scenario) {
     if (++k == r.t.size()) k = 0;
   }
   label(state, r);
-  state.counters["svds_per_step"] = static_cast<double>(decomposed) / r.t.size();
+  state.counters["decomposed_per_step"] = static_cast<double>(decomposed) / r.t.size();
 }
 
-// One TruncatedPinv::compute + derivative of an m×n matrix (what the hierarchy
-// does per task that is not skipped), at random full-rank B, Ḃ.
-void truncated_pinv(benchmark::State& state) {
-  const int m = static_cast<int>(state.range(0)), n = static_cast<int>(state.range(1));
+// The per-task eigenproblem of the hierarchy: TruncatedGramPinv of an m_i×m_i
+// Gram matrix K = B Bᵀ (B random m_i×7, full rank) with its derivatives.
+void gram_pinv(benchmark::State& state) {
+  const int m = static_cast<int>(state.range(0)), n = 7;
   std::srand(3);
   const Eigen::MatrixXd B = Eigen::MatrixXd::Random(m, n), Bdot = Eigen::MatrixXd::Random(m, n);
-  hitrack::TruncatedPinv tp(m, n);
-  Eigen::MatrixXd pinv(n, m), pinv_dot(n, m);
+  const Eigen::MatrixXd K = B * B.transpose(), Kdot = Bdot * B.transpose() + B * Bdot.transpose();
+  hitrack::TruncatedGramPinv g(m);
+  Eigen::MatrixXd Kp(m, m), Pi(m, m), Kp_dot(m, m), Pi_dot(m, m);
   for (auto _ : state) {
-    tp.compute(B, 0.05, pinv);
-    tp.derivative(Bdot, pinv_dot);
-    benchmark::DoNotOptimize(pinv_dot.data());
+    g.decompose(K);
+    g.truncate(0.0025);
+    g.pinv(Kp);
+    g.projector(Pi);
+    g.derivatives(Kdot, Kp_dot, Pi_dot);
+    benchmark::DoNotOptimize(Pi_dot.data());
   }
 }
 
-// The matrix work of TrackingController::evaluate_law (law (20), damping
-// D′ = 5Λ, K′ = 100 E as in every scenario timed here), same sizes and the
-// same Eigen expressions, on the decomposition of the recorded state.
-void law_replica(benchmark::State& state, const std::string& scenario) {
+// TrackingLaw::evaluate with the scenario's gains on the recorded state and its
+// decomposition (Hierarchy::compute untimed before each iteration).
+void law_phase(benchmark::State& state, const std::string& scenario) {
   const Recorded& r = recorded(scenario);
+  auto controller = hitrack::make_controller(r.scenario);
   const int n = static_cast<int>(r.q.front().size());
-  hitrack::StackLayout L(r.dims);
-  const int m = L.total;
+  const hitrack::StackLayout& L = controller->layout();
+  std::vector<hitrack::LawGains> gains;
+  for (const hitrack::StackEntry& e : controller->stack())
+    gains.push_back({e.gains.stiffness, e.gains.damping, e.gains.damping_factor});
+  hitrack::TrackingLaw law(n, L, gains, controller->law());
   hitrack::Hierarchy h(n, L, r.threshold);
-  Eigen::MatrixXd nm(n, m), Lambda(m, m), Gamma(m, m), Gamma_d(m, m), D(m, m), K(m, m),
-      Kdot(m, m), mm(m, m), mm2(m, m);
-  const Eigen::MatrixXd Kp = 100.0 * Eigen::MatrixXd::Identity(m, m);
-  Eigen::VectorXd v(m), w(m), wdot(m), vd(m), vd_dot(m), vr(m), vr_dot(m), s(m), xt_dot(m),
-      f(m), mv(m), tau(n);
+  Eigen::VectorXd v(L.total), v_r(L.total), s(L.total), tau(n);
   std::size_t k = 0;
   for (auto _ : state) {
     h.compute(r.M[k], r.Mdot[k], r.J[k], r.Jdot[k]);  // not timed
+    hitrack::LawInputs in;
+    in.M = &r.M[k];
+    in.C = &r.C[k];
+    in.g = &r.g[k];
+    in.qd = &r.qd[k];
+    in.J = &r.J[k];
+    in.xd_d = &r.xd_desired[k];
+    in.xdd_d = &r.xdd_desired[k];
+    in.error = &r.error[k];
     const auto start = Clock::now();
-    const hitrack::StackDecomposition& d = h.result();
-    const Eigen::MatrixXd& M = r.M[k];
-    const Eigen::MatrixXd& C = r.C[k];
-    const Eigen::VectorXd& qd = r.qd[k];
-    const Eigen::VectorXd& xd_d = r.xd_desired[k];
-    const Eigen::VectorXd& x_err = r.error[k];
-    nm.noalias() = M * d.jbar_pinv;
-    Lambda.noalias() = d.jbar_pinv.transpose() * nm;
-    nm.noalias() = C * d.jbar_pinv;
-    nm.noalias() += M * d.jbar_pinv_dot;
-    Gamma.noalias() = d.jbar_pinv.transpose() * nm;
-    Gamma_d.setZero();
-    D.setZero();
-    for (int i = 0; i < L.count(); ++i) {
-      const int o = L.offsets[i], mi = L.dims[i];
-      Gamma_d.block(o, o, mi, mi) = Gamma.block(o, o, mi, mi);
-      D.block(o, o, mi, mi) = 5.0 * Lambda.block(o, o, mi, mi);
-    }
-    v.noalias() = d.jbar * qd;
-    w = xd_d;
-    d.T.triangularView<Eigen::UnitLower>().solveInPlace(w);
-    vd.noalias() = d.Pi * w;
-    mm.noalias() = Kp * d.Pi;
-    K.noalias() = d.Pi * mm;
-    vr = vd;
-    vr.noalias() -= K * x_err;
-    s = v - vr;
-    wdot = r.xdd_desired[k];
-    wdot.noalias() -= d.T_dot * w;
-    d.T.triangularView<Eigen::UnitLower>().solveInPlace(wdot);
-    vd_dot.noalias() = d.Pi_dot * w;
-    vd_dot.noalias() += d.Pi * wdot;
-    Kdot.noalias() = d.Pi_dot * mm;
-    mm2.noalias() = Kp * d.Pi_dot;
-    Kdot.noalias() += d.Pi * mm2;
-    xt_dot.noalias() = r.J[k] * qd;
-    xt_dot -= xd_d;
-    vr_dot = vd_dot;
-    vr_dot.noalias() -= Kdot * x_err;
-    vr_dot.noalias() -= K * xt_dot;
-    mm2.noalias() = D * d.Pi;
-    D.noalias() = d.Pi * mm2;
-    f.noalias() = Lambda * vr_dot;
-    f.noalias() += Gamma_d * vr;
-    mv = v;
-    f.noalias() += Gamma * mv;
-    f.noalias() -= Gamma_d * mv;
-    f.noalias() -= D * s;
-    tau = r.g[k];
-    tau.noalias() += d.jbar.transpose() * f;
+    law.evaluate(h.result(), in, {&v, &v_r, &s, &tau});
     benchmark::DoNotOptimize(tau.data());
     const auto stop = Clock::now();
     state.SetIterationTime(std::chrono::duration<double>(stop - start).count());
@@ -306,15 +266,14 @@ const bool registered = [] {
         ->UseManualTime();
     benchmark::RegisterBenchmark((prefix + "/hierarchy").c_str(),
                                  [name](benchmark::State& st) { hierarchy_phase(st, name); });
-    benchmark::RegisterBenchmark((prefix + "/law_replica").c_str(),
-                                 [name](benchmark::State& st) { law_replica(st, name); })
+    benchmark::RegisterBenchmark((prefix + "/law").c_str(),
+                                 [name](benchmark::State& st) { law_phase(st, name); })
         ->UseManualTime();
   }
-  // per-task SVD cost inside the hierarchy: m_i × 7 as in fig6
+  // per-task eigenproblem inside the hierarchy: m_i = 1, 3, 7 as in fig6
   for (int m : {1, 3, 7})
-    benchmark::RegisterBenchmark(("BM_TruncatedPinv/" + std::to_string(m) + "x7").c_str(),
-                                 truncated_pinv)
-        ->Args({m, 7});
+    benchmark::RegisterBenchmark(("BM_TruncatedGramPinv/" + std::to_string(m)).c_str(), gram_pinv)
+        ->Args({m});
   benchmark::RegisterBenchmark("BM_ControlStep/fig4c/total",
                                [](benchmark::State& st) { control_step(st, "fig4c"); });
   // the [13] baseline up to its singular stop (square stack, m = n = 2)

@@ -1,7 +1,7 @@
 // How one control step grows with the number of joints n (Release build).
 //
 // Synthetic serial chains, n = 7, 14, 21, 28, 42 (URDF text generated here,
-// KdlModel as for the paper's robots): revolute joints whose axes alternate
+// NativeModel, the default backend of the paper's robots): revolute joints whose axes alternate
 // z, y, x, link lengths 0.1–0.3 m, masses 1–3 kg. The stack has total
 // dimension m = 2n: n coordinates of Cartesian tasks on frames spread along
 // the chain — position (3) + ZYX orientation (3) as two tasks on one frame,
@@ -11,7 +11,7 @@
 // lower tasks change from state to state.
 //
 //   BM_Scaling/n<N>/total       TrackingController::step (law (20), footnote-7 gains)
-//   BM_Scaling/n<N>/model       KdlModel::update (M, C by 2n Newton–Euler passes, g, frames)
+//   BM_Scaling/n<N>/model       NativeModel::update (M by CRBA, C directly, g, frames)
 //   BM_Scaling/n<N>/hierarchy   Hierarchy::compute at the recorded M, Ṁ, J, J̇
 //
 //   ./build/bench/hitrack_bench --benchmark_filter=BM_Scaling
@@ -26,7 +26,7 @@
 
 #include "hitrack/controller.hpp"
 #include "hitrack/hierarchy.hpp"
-#include "hitrack/model/kdl_model.hpp"
+#include "hitrack/model/native_model.hpp"
 #include "hitrack/tasks/euler_task.hpp"
 #include "hitrack/tasks/joint_task.hpp"
 #include "hitrack/tasks/position_task.hpp"
@@ -79,7 +79,7 @@ struct ScalingSetup {
 
 ScalingSetup make_setup(int n) {
   using namespace hitrack;
-  KdlModel description = KdlModel::from_string(chain_urdf(n), "base", "ee");
+  NativeModel description = NativeModel::from_string(chain_urdf(n), "base", "ee");
   std::shared_ptr<RobotModel> model = description.clone();
 
   std::mt19937 rng(7);

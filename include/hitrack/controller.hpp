@@ -13,7 +13,8 @@
 //   v̇_d = Π̇ w + Π ẇ,  v̇_r = v̇_d − K̇ x̃ − K (J q̇ − ẋ_d),  K̇ = Π̇K′Π + ΠK′Π̇.
 // Closed loop (21): Λ ṡ = −(Γ_d + D) s, ṽ = −K x̃ + s.
 //
-// The proposed controller uses the truncated hierarchy (Hierarchy); the baseline
+// The law itself is TrackingLaw (tracking_law.hpp). The proposed controller
+// uses the truncated hierarchy (Hierarchy); the baseline
 // of [13] uses InverseExtendedJacobian. Everything is sized at construction;
 // step() allocates nothing and never throws: it returns a status and leaves τ
 // finite (zero torque beyond gravity is never silently substituted: on a
@@ -29,10 +30,9 @@
 #include "hitrack/reference/reference.hpp"
 #include "hitrack/stack_decomposition.hpp"
 #include "hitrack/tasks/task.hpp"
+#include "hitrack/tracking_law.hpp"
 
 namespace hitrack {
-
-enum class ControlLaw { Decoupled /* (20) */, Feedforward /* (22) */ };
 
 enum class StepStatus {
   ok,                 // every step quantity finite, rank(J̄) = n
@@ -42,7 +42,6 @@ enum class StepStatus {
   non_finite_output,  // τ would not be finite
 };
 const char* to_string(StepStatus status);
-const char* to_string(ControlLaw law);
 /// True for ok and degraded (τ is a valid command).
 inline bool usable(StepStatus s) { return s == StepStatus::ok || s == StepStatus::degraded; }
 
@@ -108,8 +107,6 @@ class TrackingController {
   const std::vector<std::string>& warnings() const { return warnings_; }
 
  private:
-  bool all_finite() const;
-  void evaluate_law();
 
   std::string name_;
   std::shared_ptr<RobotModel> model_;
@@ -121,14 +118,9 @@ class TrackingController {
 
   // workspace (sizes: m = total task dimension, n = dof)
   Eigen::MatrixXd J_, Jdot_;                  // m×n
-  Eigen::MatrixXd Kp_, Dp_fixed_;             // m×m block-diagonal K′ and fixed D′
-  std::vector<bool> damping_from_lambda_;     // per task
-  Eigen::MatrixXd Lambda_, Gamma_, Gamma_d_;  // m×m
-  Eigen::MatrixXd K_, Kdot_, D_, mm_, mm2_;   // m×m
-  Eigen::MatrixXd nm_;                        // n×m
   Eigen::MatrixXd nn_;                        // n×n (Ṁ)
-  Eigen::VectorXd w_, wdot_, vd_, vd_dot_, vr_dot_, xtilde_dot_, f_, mv_;  // m
-  Eigen::VectorXd tau_last_;                                               // n
+  std::unique_ptr<TrackingLaw> tracking_law_;  // (20) or (22)
+  Eigen::VectorXd tau_last_;                   // n
 };
 
 /// The proposed controller: truncated hierarchy with threshold ε.

@@ -25,10 +25,6 @@ const char* to_string(StepStatus status) {
   return "unknown";
 }
 
-const char* to_string(ControlLaw law) {
-  return law == ControlLaw::Decoupled ? "decoupled" : "feedforward";
-}
-
 TaskGains TaskGains::defaults(int dim) {
   TaskGains g;
   g.stiffness = 100.0 * Eigen::MatrixXd::Identity(dim, dim);
@@ -74,13 +70,12 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
     throw std::invalid_argument("controller '" + name_ +
                                 "': decomposition sized for another stack");
   const int m = L.total;
-  Kp_.setZero(m, m);
-  Dp_fixed_.setZero(m, m);
+  std::vector<LawGains> law_gains;
   for (std::size_t i = 0; i < stack_.size(); ++i) {
     const StackEntry& e = stack_[i];
     const std::string where =
         "task '" + e.task->name() + "' (stack level " + std::to_string(i + 1) + ")";
-    const int mi = e.task->dim(), o = L.offsets[i];
+    const int mi = e.task->dim();
     if (mi != L.dims[i]) throw std::invalid_argument(where + ": dimension differs from the layout");
     if (e.task->dof() != n)
       throw std::invalid_argument(where + ": built for " + std::to_string(e.task->dof()) +
@@ -97,9 +92,8 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
                                   std::to_string(e.gains.stiffness.cols()));
     if (!positive_definite(e.gains.stiffness))
       throw std::invalid_argument(where + ": stiffness K' must be symmetric positive definite");
-    Kp_.block(o, o, mi, mi) = e.gains.stiffness;
     const bool from_lambda = e.gains.damping.size() == 0;
-    damping_from_lambda_.push_back(from_lambda);
+    law_gains.push_back({e.gains.stiffness, e.gains.damping, e.gains.damping_factor});
     if (from_lambda) {
       if (!(e.gains.damping_factor > 0.0) || !std::isfinite(e.gains.damping_factor))
         throw std::invalid_argument(where + ": damping factor must be > 0");
@@ -109,7 +103,6 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
                                     std::to_string(mi));
       if (!positive_definite(e.gains.damping))
         throw std::invalid_argument(where + ": damping D' must be symmetric positive definite");
-      Dp_fixed_.block(o, o, mi, mi) = e.gains.damping;
     }
   }
   if (m < n)
@@ -120,12 +113,8 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
 
   J_.setZero(m, n);
   Jdot_.setZero(m, n);
-  for (Eigen::MatrixXd* A : {&Lambda_, &Gamma_, &Gamma_d_, &K_, &Kdot_, &D_, &mm_, &mm2_})
-    A->setZero(m, m);
-  nm_.setZero(n, m);
   nn_.setZero(n, n);
-  for (Eigen::VectorXd* v : {&w_, &wdot_, &vd_, &vd_dot_, &vr_dot_, &xtilde_dot_, &f_, &mv_})
-    v->setZero(m);
+  tracking_law_ = std::make_unique<TrackingLaw>(n, L, law_gains, law_);
   tau_last_.setZero(n);
   for (Eigen::VectorXd* v : {&diag_.x, &diag_.x_desired, &diag_.xd_desired, &diag_.xdd_desired,
                              &diag_.error, &diag_.v, &diag_.v_r, &diag_.s})
@@ -180,80 +169,18 @@ StepStatus TrackingController::step(double t, const Eigen::Ref<const Eigen::Vect
   if (!exists) return finish(StepStatus::singular);
 
   // decomposition → law
-  evaluate_law();
+  LawInputs in;
+  in.M = &model_->inertia();
+  in.C = &model_->coriolis();
+  in.g = &model_->gravity();
+  in.qd = &model_->qd();
+  in.J = &J_;
+  in.xd_d = &diag_.xd_desired;
+  in.xdd_d = &diag_.xdd_desired;
+  in.error = &diag_.error;
+  tracking_law_->evaluate(d, in, {&diag_.v, &diag_.v_r, &diag_.s, &diag_.tau});
   if (!diag_.tau.allFinite()) return finish(StepStatus::non_finite_output);
   return finish(d.total_rank < model_->dof() ? StepStatus::degraded : StepStatus::ok);
-}
-
-void TrackingController::evaluate_law() {
-  const StackDecomposition& d = decomposition_->result();
-  const StackLayout& L = decomposition_->layout();
-  const Eigen::MatrixXd& M = model_->inertia();
-  const Eigen::MatrixXd& C = model_->coriolis();
-  const Eigen::VectorXd& qd = model_->qd();
-  const Eigen::VectorXd& xd_d = diag_.xd_desired;
-  const Eigen::VectorXd& x_err = diag_.error;
-
-  // Λ = J̄⁺ᵀ M J̄⁺,  Γ = J̄⁺ᵀ (C J̄⁺ + M d(J̄⁺)),  Γ_d its diagonal blocks   (16)–(18)
-  nm_.noalias() = M * d.jbar_pinv;
-  Lambda_.noalias() = d.jbar_pinv.transpose() * nm_;
-  nm_.noalias() = C * d.jbar_pinv;
-  nm_.noalias() += M * d.jbar_pinv_dot;
-  Gamma_.noalias() = d.jbar_pinv.transpose() * nm_;
-  Gamma_d_.setZero();
-  D_.setZero();  // D′ first, projected below
-  for (int i = 0; i < L.count(); ++i) {
-    const int o = L.offsets[i], mi = L.dims[i];
-    Gamma_d_.block(o, o, mi, mi) = Gamma_.block(o, o, mi, mi);
-    if (damping_from_lambda_[i])
-      D_.block(o, o, mi, mi) = stack_[i].gains.damping_factor * Lambda_.block(o, o, mi, mi);
-    else
-      D_.block(o, o, mi, mi) = Dp_fixed_.block(o, o, mi, mi);
-  }
-
-  // v = J̄ q̇;  w = T⁻¹ ẋ_d;  v_d = Π w;  K = Π K′ Π;  v_r = v_d − K x̃;  s = v − v_r
-  diag_.v.noalias() = d.jbar * qd;
-  w_ = xd_d;
-  d.T.triangularView<Eigen::UnitLower>().solveInPlace(w_);
-  vd_.noalias() = d.Pi * w_;
-  mm_.noalias() = Kp_ * d.Pi;
-  K_.noalias() = d.Pi * mm_;
-  diag_.v_r = vd_;
-  diag_.v_r.noalias() -= K_ * x_err;
-  diag_.s = diag_.v - diag_.v_r;
-
-  // v̇_r = Π̇ w + Π T⁻¹(ẍ_d − Ṫ w) − K̇ x̃ − K (J q̇ − ẋ_d)
-  wdot_ = diag_.xdd_desired;
-  wdot_.noalias() -= d.T_dot * w_;
-  d.T.triangularView<Eigen::UnitLower>().solveInPlace(wdot_);
-  vd_dot_.noalias() = d.Pi_dot * w_;
-  vd_dot_.noalias() += d.Pi * wdot_;
-  Kdot_.noalias() = d.Pi_dot * mm_;  // Π̇ K′ Π
-  mm2_.noalias() = Kp_ * d.Pi_dot;
-  Kdot_.noalias() += d.Pi * mm2_;  // + Π K′ Π̇
-  xtilde_dot_.noalias() = J_ * qd;
-  xtilde_dot_ -= xd_d;
-  vr_dot_ = vd_dot_;
-  vr_dot_.noalias() -= Kdot_ * x_err;
-  vr_dot_.noalias() -= K_ * xtilde_dot_;
-
-  // D = Π D′ Π
-  mm2_.noalias() = D_ * d.Pi;
-  D_.noalias() = d.Pi * mm2_;
-
-  // f = Λ v̇_r + Γ_d v_r + Γ_s v − D s   (20)   or   Λ v̇_r + Γ v_r − D s   (22)
-  f_.noalias() = Lambda_ * vr_dot_;
-  if (law_ == ControlLaw::Decoupled) {
-    f_.noalias() += Gamma_d_ * diag_.v_r;
-    mv_ = diag_.v;
-    f_.noalias() += Gamma_ * mv_;
-    f_.noalias() -= Gamma_d_ * mv_;
-  } else {
-    f_.noalias() += Gamma_ * diag_.v_r;
-  }
-  f_.noalias() -= D_ * diag_.s;
-  diag_.tau = model_->gravity();
-  diag_.tau.noalias() += d.jbar.transpose() * f_;
 }
 
 std::unique_ptr<TrackingController> make_hierarchical_tracker(std::shared_ptr<RobotModel> model,

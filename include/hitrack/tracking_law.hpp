@@ -1,0 +1,78 @@
+#pragma once
+// The control laws (20) and (22) on a computed StackDecomposition:
+//
+//   v = J̄ q̇,  w = T⁻¹ ẋ_d,  v_d = Π w,  v_r = v_d − K x̃,  s = v − v_r
+//   K = Π K′ Π,  D = Π D′ Π,  Λ = J̄⁺ᵀ M J̄⁺,  Γ = J̄⁺ᵀ(C J̄⁺ + M d(J̄⁺))   (16)–(18)
+//   v̇_r = Π̇ w + Π T⁻¹(ẍ_d − Ṫ w) − K̇ x̃ − K (J q̇ − ẋ_d),  K̇ = Π̇K′Π + ΠK′Π̇
+//   (20)  τ = g + J̄ᵀ(Λ v̇_r + Γ_d v_r + (Γ − Γ_d) v − D s)     Decoupled
+//   (22)  τ = g + J̄ᵀ(Λ v̇_r + Γ v_r − D s)                     Feedforward
+//
+// Cost. Nothing m×m×m is formed: every product with K, K̇, D, Λ or Γ is
+// applied to its vector as a chain of matrix–vector products (Λ v̇_r as
+// J̄⁺ᵀ(M J̄⁺ v̇_r), K x̃ as Π(K′(Π x̃)), ...), and of Λ and Γ only the diagonal
+// blocks Λ_i (for D′ = c·Λ_i) and Γ_d are formed. With M J̄⁺ and
+// C J̄⁺ + M d(J̄⁺) (n×m each) that is O(n²m + n Σm_i² + m²) per step instead of
+// O(n m² + m³).
+//
+// Everything is sized at construction; evaluate() allocates nothing.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hitrack/stack_decomposition.hpp"
+
+namespace hitrack {
+
+enum class ControlLaw { Decoupled /* (20) */, Feedforward /* (22) */ };
+const char* to_string(ControlLaw law);
+
+/// Gains of one task, already checked: K′_i (m_i×m_i, ≻ 0) and either a fixed
+/// D′_i (m_i×m_i, ≻ 0) or D′_i = damping_factor·Λ_i (empty `damping`).
+struct LawGains {
+  Eigen::MatrixXd stiffness, damping;
+  double damping_factor = 5.0;
+};
+
+/// What the law reads besides the decomposition, at the current instant.
+struct LawInputs {
+  const Eigen::MatrixXd* M = nullptr;     // n×n
+  const Eigen::MatrixXd* C = nullptr;     // n×n, Ṁ = C + Cᵀ
+  const Eigen::VectorXd* g = nullptr;     // n
+  const Eigen::VectorXd* qd = nullptr;    // n
+  const Eigen::MatrixXd* J = nullptr;     // m×n, stacked task Jacobians
+  const Eigen::VectorXd* xd_d = nullptr;  // m, ẋ_d
+  const Eigen::VectorXd* xdd_d = nullptr; // m, ẍ_d
+  const Eigen::VectorXd* error = nullptr; // m, x̃ = x ⊖ x_d
+};
+
+/// What the law writes: v, v_r, s (m) and τ (n).
+struct LawOutputs {
+  Eigen::VectorXd* v = nullptr;
+  Eigen::VectorXd* v_r = nullptr;
+  Eigen::VectorXd* s = nullptr;
+  Eigen::VectorXd* tau = nullptr;
+};
+
+class TrackingLaw {
+ public:
+  /// `gains` has one entry per task of `layout`, sized like the task; they are
+  /// not checked here (TrackingController does, with the task names).
+  TrackingLaw(int dof, StackLayout layout, const std::vector<LawGains>& gains, ControlLaw law);
+
+  ControlLaw law() const { return law_; }
+  /// Evaluates the law; no allocation, no throw.
+  void evaluate(const StackDecomposition& d, const LawInputs& in, const LawOutputs& out);
+
+ private:
+  ControlLaw law_;
+  StackLayout layout_;
+  Eigen::MatrixXd Kp_, Dp_fixed_;      // m×m, block-diagonal K′ and fixed D′ blocks
+  std::vector<double> damping_factor_;  // per task; 0 where D′ is fixed
+  Eigen::MatrixXd MJp_, G_;            // n×m: M J̄⁺ and C J̄⁺ + M d(J̄⁺)
+  Eigen::MatrixXd Lambda_d_, Gamma_d_, Dp_;  // m×m, diagonal blocks only
+  Eigen::VectorXd w_, wdot_, a_, b_, vr_dot_, xtilde_dot_, f_;  // m
+  Eigen::VectorXd nv_;                                          // n
+};
+
+}  // namespace hitrack

@@ -1,0 +1,96 @@
+#include "hitrack/tracking_law.hpp"
+
+namespace hitrack {
+
+const char* to_string(ControlLaw law) {
+  return law == ControlLaw::Decoupled ? "decoupled" : "feedforward";
+}
+
+TrackingLaw::TrackingLaw(int dof, StackLayout layout, const std::vector<LawGains>& gains,
+                         ControlLaw law)
+    : law_(law), layout_(std::move(layout)) {
+  const int m = layout_.total, n = dof;
+  for (Eigen::MatrixXd* A : {&Kp_, &Dp_fixed_, &Lambda_d_, &Gamma_d_, &Dp_}) A->setZero(m, m);
+  for (int i = 0; i < layout_.count(); ++i) {
+    const int o = layout_.offsets[i], mi = layout_.dims[i];
+    const LawGains& g = gains.at(i);
+    Kp_.block(o, o, mi, mi) = g.stiffness;
+    if (g.damping.size() == 0) {
+      damping_factor_.push_back(g.damping_factor);
+    } else {
+      damping_factor_.push_back(0.0);
+      Dp_fixed_.block(o, o, mi, mi) = g.damping;
+    }
+  }
+  MJp_.setZero(n, m);
+  G_.setZero(n, m);
+  for (Eigen::VectorXd* v : {&w_, &wdot_, &a_, &b_, &vr_dot_, &xtilde_dot_, &f_}) v->setZero(m);
+  nv_.setZero(n);
+}
+
+void TrackingLaw::evaluate(const StackDecomposition& d, const LawInputs& in,
+                           const LawOutputs& out) {
+  const Eigen::MatrixXd &M = *in.M, &C = *in.C, &J = *in.J;
+  const Eigen::VectorXd &qd = *in.qd, &xd_d = *in.xd_d, &x_err = *in.error;
+  Eigen::VectorXd &v = *out.v, &v_r = *out.v_r, &s = *out.s, &tau = *out.tau;
+  const Eigen::MatrixXd& Jp = d.jbar_pinv;
+
+  // M J̄⁺ and C J̄⁺ + M d(J̄⁺); the diagonal blocks Λ_i, Γ_i (Γ_d) and D′_i
+  MJp_.noalias() = M * Jp;
+  G_.noalias() = C * Jp;
+  G_.noalias() += M * d.jbar_pinv_dot;
+  for (int i = 0; i < layout_.count(); ++i) {
+    const int o = layout_.offsets[i], mi = layout_.dims[i];
+    const auto Jpi = Jp.middleCols(o, mi);
+    auto Lambda_i = Lambda_d_.block(o, o, mi, mi);
+    Lambda_i.noalias() = Jpi.transpose() * MJp_.middleCols(o, mi);
+    Gamma_d_.block(o, o, mi, mi).noalias() = Jpi.transpose() * G_.middleCols(o, mi);
+    if (damping_factor_[i] > 0.0)
+      Dp_.block(o, o, mi, mi) = damping_factor_[i] * Lambda_i;
+    else
+      Dp_.block(o, o, mi, mi) = Dp_fixed_.block(o, o, mi, mi);
+  }
+
+  // v = J̄ q̇;  w = T⁻¹ ẋ_d;  v_r = Π w − Π K′ Π x̃ = Π (w − K′ Π x̃);  s = v − v_r
+  v.noalias() = d.jbar * qd;
+  w_ = xd_d;
+  d.T.triangularView<Eigen::UnitLower>().solveInPlace(w_);
+  a_.noalias() = d.Pi * x_err;
+  b_.noalias() = Kp_ * a_;  // K′ Π x̃
+  b_ = w_ - b_;             // w − K′ Π x̃
+  v_r.noalias() = d.Pi * b_;
+  s = v - v_r;
+
+  // v̇_r = Π̇ w + Π ẇ − (Π̇ K′ Π + Π K′ Π̇) x̃ − Π K′ Π x̃̇
+  //     = Π̇ (w − K′ Π x̃) + Π (ẇ − K′ (Π̇ x̃ + Π x̃̇)),  ẇ = T⁻¹(ẍ_d − Ṫ w),  x̃̇ = J q̇ − ẋ_d
+  wdot_ = *in.xdd_d;
+  wdot_.noalias() -= d.T_dot * w_;
+  d.T.triangularView<Eigen::UnitLower>().solveInPlace(wdot_);
+  xtilde_dot_.noalias() = J * qd;
+  xtilde_dot_ -= xd_d;
+  a_.noalias() = d.Pi_dot * x_err;
+  a_.noalias() += d.Pi * xtilde_dot_;
+  wdot_.noalias() -= Kp_ * a_;
+  vr_dot_.noalias() = d.Pi_dot * b_;
+  vr_dot_.noalias() += d.Pi * wdot_;
+
+  // f = Λ v̇_r + Γ_d v_r + (Γ − Γ_d) v − D s = Λ v̇_r + Γ v − Γ_d s − D s   (20)
+  //   or Λ v̇_r + Γ v_r − D s                                               (22)
+  // with Λ x = J̄⁺ᵀ(M J̄⁺ x), Γ x = J̄⁺ᵀ((C J̄⁺ + M d(J̄⁺)) x), D s = Π D′ Π s.
+  nv_.noalias() = MJp_ * vr_dot_;
+  f_.noalias() = Jp.transpose() * nv_;
+  if (law_ == ControlLaw::Decoupled) {
+    nv_.noalias() = G_ * v;
+    f_.noalias() -= Gamma_d_ * s;
+  } else {
+    nv_.noalias() = G_ * v_r;
+  }
+  f_.noalias() += Jp.transpose() * nv_;
+  a_.noalias() = d.Pi * s;
+  b_.noalias() = Dp_ * a_;
+  f_.noalias() -= d.Pi * b_;
+  tau = *in.g;
+  tau.noalias() += d.jbar.transpose() * f_;
+}
+
+}  // namespace hitrack
