@@ -238,7 +238,7 @@ TEST(Hierarchy, DerivativesMatchCentralDifferencesAtFixedRank) {
 // configurations (the two round-off floors differ).
 TEST(Hierarchy, AgreesWithTheSvdTranscription) {
   std::mt19937 rng(23);
-  int compared = 0, truncated = 0, skipped_tasks = 0;
+  int compared = 0, truncated = 0, skipped_tasks = 0, factored_tasks = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const int n = 2 + trial % 6;
     RandomStack s = random_stack(rng, n);
@@ -287,10 +287,12 @@ TEST(Hierarchy, AgreesWithTheSvdTranscription) {
       }
     }
     skipped_tasks += s.layout.count() - fast.decomposed_tasks();
+    factored_tasks += fast.factored_tasks();
   }
   EXPECT_GT(compared, 200);
   EXPECT_GT(truncated, 20) << "discarded singular values in (1e-6, ε] must occur";
   EXPECT_GT(skipped_tasks, 50) << "Proposition-3 skips must occur";
+  EXPECT_GT(factored_tasks, 50) << "tasks with more rows than freedom left must occur";
 }
 
 TEST(Hierarchy, StretchedArmHandsTheLostDirectionToTheNextTask) {

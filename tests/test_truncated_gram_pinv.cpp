@@ -90,6 +90,39 @@ TEST(TruncatedGramPinv, DerivativesMatchCentralDifferences) {
   }
 }
 
+// decompose_factor (d×d problem) against decompose (k×k): same spectrum,
+// inverse, projector and derivatives, with discarded nonzero values present.
+TEST(TruncatedGramPinv, FactorPathEqualsTheFullProblem) {
+  std::mt19937 rng(7);
+  const double cut = 0.0025;
+  int with_discarded = 0;
+  for (auto [k, d] : {std::pair{7, 1}, {7, 2}, {7, 3}, {12, 5}, {3, 2}, {9, 8}, {6, 4}}) {
+    const Path p = with_singular_values(rng, k, d, spectrum(rng, d));
+    const Eigen::MatrixXd A = p.A0, K = A * A.transpose();
+    const Eigen::MatrixXd Kdot = p.A1 * A.transpose() + A * p.A1.transpose();
+    TruncatedGramPinv full(k), factor(k);
+    full.decompose(K);
+    factor.decompose_factor(A);
+    const int rank = full.truncate(cut);
+    ASSERT_EQ(factor.truncate(cut), rank);
+    with_discarded += rank < d;
+    for (int a = 0; a < d; ++a)
+      EXPECT_NEAR(factor.eigenvalues()(a), full.eigenvalues()(a), 1e-12);
+    Eigen::MatrixXd a1(k, k), a2(k, k), b1(k, k), b2(k, k);
+    full.pinv(a1);
+    factor.pinv(a2);
+    EXPECT_LT(max_abs(a1 - a2), 1e-10) << k << "x" << d;
+    full.projector(a1);
+    factor.projector(a2);
+    EXPECT_LT(max_abs(a1 - a2), 1e-10) << k << "x" << d;
+    full.derivatives(Kdot, a1, b1);
+    factor.derivatives(Kdot, a2, b2);
+    EXPECT_LT(max_abs(a1 - a2), 1e-9 * std::max(1.0, max_abs(a1))) << "d(K⁺) " << k << "x" << d;
+    EXPECT_LT(max_abs(b1 - b2), 1e-9 * std::max(1.0, max_abs(b1))) << "Π̇ " << k << "x" << d;
+  }
+  EXPECT_GE(with_discarded, 3);
+}
+
 TEST(TruncatedGramPinv, RepeatedRetainedEigenvaluesAndRankZero) {
   // K = E (a joint task): the derivative has no retained–retained difference
   TruncatedGramPinv g(4);

@@ -32,7 +32,11 @@
 //   d(J̄_i⁺) = d(R⁻¹) Y_i K_i⁺ + R⁻¹ (Ẏ_i K_i⁺ + Y_i d(K_i⁺));
 //   Q̇_i = Q̇_{i−1} − d(Y_i K_i⁺ Y_iᵀ);  J̄_i = Π_i Y_iᵀ R, d(J̄_i) by the product rule.
 // A task whose Jacobian is exactly zero (a gated-off chart) is skipped like a
-// Proposition-3 task.
+// Proposition-3 task. An orthonormal basis Z (n×d) of the freedom left,
+// range(Q_{i−1}), d = n − Σ ranks, is kept alongside (Householder reflections
+// remove each task's retained directions): a task with more rows than that
+// freedom (typically the final joint task, m_i = n, d ≪ n) gets its spectrum
+// from the d×d matrix (B_i Z)ᵀ(B_i Z) instead of the m_i×m_i K_i.
 
 #include <vector>
 
@@ -62,14 +66,20 @@ class Hierarchy final : public TaskSpaceDecomposition {
   /// Number of tasks the last compute() decomposed (the others were skipped:
   /// no DoF left (Proposition 3) or an exactly zero Jacobian).
   int decomposed_tasks() const { return decomposed_; }
+  /// How many of those took their spectrum from the d×d factor problem.
+  int factored_tasks() const { return factored_; }
 
  private:
   void clear_task(int i);
+  void remove_from_basis(const TruncatedGramPinv& g, const Eigen::MatrixXd& Y, int rank, int free);
 
   double threshold_;
-  int decomposed_ = 0;
+  int decomposed_ = 0, factored_ = 0;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   Eigen::MatrixXd R_, Rinv_, Rinv_dot_, X_, nn_;  // n×n
+  Eigen::MatrixXd Z_, C_;                          // n×n: basis of range(Q) (right columns), scratch
+  Eigen::MatrixXd A_;                              // max m_i × n: B_i Z
+  Eigen::VectorXd householder_workspace_;          // n
   std::vector<Eigen::MatrixXd> Q_, Qdot_;          // r+1 of n×n (weighted projectors)
   std::vector<TruncatedGramPinv> gram_;            // one per task, m_i×m_i
   // per task: m_i×n (B, Ḃ), n×m_i (Y, Ẏ, Y K⁺, its derivative), m_i×m_i (K, K̇, K⁺, d(K⁺))

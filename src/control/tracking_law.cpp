@@ -1,5 +1,7 @@
 #include "hitrack/tracking_law.hpp"
 
+#include "hitrack/math/small_products.hpp"
+
 namespace hitrack {
 
 const char* to_string(ControlLaw law) {
@@ -36,15 +38,15 @@ void TrackingLaw::evaluate(const StackDecomposition& d, const LawInputs& in,
   const Eigen::MatrixXd& Jp = d.jbar_pinv;
 
   // M J̄⁺ and C J̄⁺ + M d(J̄⁺); the diagonal blocks Λ_i, Γ_i (Γ_d) and D′_i
-  MJp_.noalias() = M * Jp;
-  G_.noalias() = C * Jp;
-  G_.noalias() += M * d.jbar_pinv_dot;
+  set_product(MJp_, M, Jp);
+  set_product(G_, C, Jp);
+  add_product(G_, M, d.jbar_pinv_dot);
   for (int i = 0; i < layout_.count(); ++i) {
     const int o = layout_.offsets[i], mi = layout_.dims[i];
     const auto Jpi = Jp.middleCols(o, mi);
     auto Lambda_i = Lambda_d_.block(o, o, mi, mi);
-    Lambda_i.noalias() = Jpi.transpose() * MJp_.middleCols(o, mi);
-    Gamma_d_.block(o, o, mi, mi).noalias() = Jpi.transpose() * G_.middleCols(o, mi);
+    set_product(Lambda_i, Jpi.transpose(), MJp_.middleCols(o, mi));
+    set_product(Gamma_d_.block(o, o, mi, mi), Jpi.transpose(), G_.middleCols(o, mi));
     if (damping_factor_[i] > 0.0)
       Dp_.block(o, o, mi, mi) = damping_factor_[i] * Lambda_i;
     else

@@ -1,5 +1,8 @@
 #include "hitrack/math/truncated_gram_pinv.hpp"
 
+#include "hitrack/math/small_products.hpp"
+
+#include <cmath>
 #include <stdexcept>
 
 namespace hitrack {
@@ -18,10 +21,13 @@ TruncatedGramPinv::TruncatedGramPinv(int dim)
                                                                            Eigen::ComputeFullU);
   }
   for (Eigen::MatrixXd* A : {&H_, &X_, &Y_, &W_}) A->setZero(dim, dim);
+  AV_.setZero(dim, kSmallCapacity);
+  t_.setZero(dim);
 }
 
 void TruncatedGramPinv::decompose(const Eigen::Ref<const Eigen::MatrixXd>& K) {
   rank_ = 0;
+  factor_cols_ = 0;
   if (dim_ <= kSmallCapacity) {
     small_input_ = K;
     small_.compute(small_input_);
@@ -41,9 +47,27 @@ void TruncatedGramPinv::decompose(const Eigen::Ref<const Eigen::MatrixXd>& K) {
   }
 }
 
+void TruncatedGramPinv::decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>& A) {
+  const int d = static_cast<int>(A.cols());
+  rank_ = 0;
+  factor_cols_ = d;
+  auto G = small_input_;  // fixed capacity: no heap
+  G.resize(d, d);
+  set_product(G, A.transpose(), A);
+  small_.compute(G);
+  lambda_.setZero();
+  for (int a = 0; a < d; ++a) {
+    lambda_(a) = small_.eigenvalues()(d - 1 - a);
+    set_product(AV_.col(a), A, small_.eigenvectors().col(d - 1 - a));
+  }
+}
+
 int TruncatedGramPinv::truncate(double cut) {
   rank_ = 0;
-  while (rank_ < dim_ && lambda_(rank_) > cut) ++rank_;
+  const int limit = factor_cols_ > 0 ? factor_cols_ : dim_;
+  while (rank_ < limit && lambda_(rank_) > cut) ++rank_;
+  if (factor_cols_ > 0)  // u_a = A v_a / √λ_a for the retained ones
+    for (int a = 0; a < rank_; ++a) U_.col(a) = AV_.col(a) / std::sqrt(lambda_(a));
   return rank_;
 }
 
@@ -55,7 +79,7 @@ void TruncatedGramPinv::pinv(Eigen::Ref<Eigen::MatrixXd> out) {
   const auto UR = U_.leftCols(rank_);
   auto scaled = W_.topRows(rank_);  // Λ_𝓡⁻¹ U_𝓡ᵀ
   scaled = lambda_.head(rank_).cwiseInverse().asDiagonal() * UR.transpose();
-  out.noalias() = UR * scaled;
+  set_product(out, UR, scaled);
 }
 
 void TruncatedGramPinv::projector(Eigen::Ref<Eigen::MatrixXd> out) const {
@@ -64,7 +88,7 @@ void TruncatedGramPinv::projector(Eigen::Ref<Eigen::MatrixXd> out) const {
     return;
   }
   const auto UR = U_.leftCols(rank_);
-  out.noalias() = UR * UR.transpose();
+  set_product(out, UR, UR.transpose());
 }
 
 void TruncatedGramPinv::derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdot,
@@ -75,8 +99,12 @@ void TruncatedGramPinv::derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdo
     projector_dot.setZero();
     return;
   }
-  W_.noalias() = Kdot * U_;
-  H_.noalias() = U_.transpose() * W_;
+  if (factor_cols_ > 0) {
+    factor_derivatives(Kdot, pinv_dot, projector_dot);
+    return;
+  }
+  set_product(W_, Kdot, U_);
+  set_product(H_, U_.transpose(), W_);
   X_.setZero();
   Y_.setZero();
   for (int a = 0; a < rank_; ++a) {
@@ -88,10 +116,46 @@ void TruncatedGramPinv::derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdo
       Y_(a, j) = Y_(j, a) = h;
     }
   }
-  W_.noalias() = X_ * U_.transpose();
-  pinv_dot.noalias() = U_ * W_;
-  W_.noalias() = Y_ * U_.transpose();
-  projector_dot.noalias() = U_ * W_;
+  set_product(W_, X_, U_.transpose());
+  set_product(pinv_dot, U_, W_);
+  set_product(W_, Y_, U_.transpose());
+  set_product(projector_dot, U_, W_);
+}
+
+void TruncatedGramPinv::factor_derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdot,
+                                           Eigen::Ref<Eigen::MatrixXd> pinv_dot,
+                                           Eigen::Ref<Eigen::MatrixXd> projector_dot) {
+  const int r = rank_, d = factor_cols_;
+  const auto UR = U_.leftCols(r);
+  auto KU = W_.leftCols(r);  // K̇ u_a
+  set_product(KU, Kdot, UR);
+  auto HRR = H_.topLeftCorner(r, r);  // u_aᵀ K̇ u_b
+  set_product(HRR, UR.transpose(), KU);
+  // retained–retained block of d(K⁺): −H_ab / (λ_a λ_b); Π̇ has none
+  auto XRR = X_.topLeftCorner(r, r);
+  for (int a = 0; a < r; ++a)
+    for (int b = 0; b < r; ++b) XRR(a, b) = -HRR(a, b) / (lambda_(a) * lambda_(b));
+  auto scaled = Y_.topRows(r);  // X_𝓡𝓡 U_𝓡ᵀ
+  set_product(scaled, XRR, UR.transpose());
+  set_product(pinv_dot, UR, scaled);
+  projector_dot.setZero();
+  // retained–discarded: t_a = Σ_{j∈𝓓} u_j u_jᵀ K̇ u_a / (λ_a − λ_j)
+  //   = (N K̇ u_a) / λ_a + Σ_{j<d, j∈𝓓} w_j (w_jᵀ K̇ u_a) / ((λ_a − λ_j) λ_a),
+  // N K̇ u_a = K̇ u_a − U_𝓡 (U_𝓡ᵀ K̇ u_a); then Π̇ += t_a u_aᵀ + u_a t_aᵀ and
+  // d(K⁺) += (t_a u_aᵀ + u_a t_aᵀ) / λ_a.
+  for (int a = 0; a < r; ++a) {
+    const double la = lambda_(a);
+    t_ = KU.col(a);
+    subtract_product(t_, UR, HRR.col(a));
+    t_ /= la;
+    for (int j = r; j < d; ++j)
+      t_ += AV_.col(j) * (AV_.col(j).dot(KU.col(a)) / ((la - lambda_(j)) * la));
+    projector_dot.noalias() += t_ * UR.col(a).transpose();
+    projector_dot.noalias() += UR.col(a) * t_.transpose();
+    t_ /= la;
+    pinv_dot.noalias() += t_ * UR.col(a).transpose();
+    pinv_dot.noalias() += UR.col(a) * t_.transpose();
+  }
 }
 
 }  // namespace hitrack

@@ -23,8 +23,14 @@
 //
 // The eigenproblem is solved by Eigen's SelfAdjointEigenSolver on a matrix of
 // fixed capacity (k ≤ 8: no heap allocation at any size) and by a Jacobi SVD of
-// K for larger k. Construct once per size; decompose(), truncate() and the
-// evaluations after them allocate nothing.
+// K for larger k. When a factor K = A Aᵀ with d < k columns is at hand
+// (decompose_factor), the d×d problem AᵀA = V Λ Vᵀ gives the same nonzero
+// spectrum, u_a = A v_a / √λ_a; the derivatives then do without the null
+// space of K, by splitting the discarded set into the d − r eigenvectors of
+// AᵀA (w_j = A v_j = √λ_j u_j) and the exact null space (N = E − Π minus those):
+//   Σ_{j∈𝓓} u_j u_jᵀ / (λ_a − λ_j) = N / λ_a + Σ_{j<d, j∈𝓓} w_j w_jᵀ / ((λ_a − λ_j) λ_a).
+// Construct once per size; decompose(), decompose_factor(), truncate() and
+// the evaluations after them allocate nothing.
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -43,14 +49,20 @@ class TruncatedGramPinv {
   /// Eigen-decomposes K (dim×dim, symmetric; only its lower triangle is read
   /// for dim ≤ 8). Retains nothing until truncate().
   void decompose(const Eigen::Ref<const Eigen::MatrixXd>& K);
+  /// The same from a factor A (dim×d, K = A Aᵀ, 1 ≤ d ≤ 8) by the d×d
+  /// eigenproblem of AᵀA; the eigenvalues beyond d are exactly zero.
+  void decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>& A);
   /// Retains the eigenvalues > cut; returns the rank |𝓡|.
   int truncate(double cut);
 
   /// Eigenvalues of the last decompose(), descending.
   const Eigen::VectorXd& eigenvalues() const { return lambda_; }
-  /// Orthonormal eigenvectors (columns, same order).
-  const Eigen::MatrixXd& eigenvectors() const { return U_; }
   int rank() const { return rank_; }
+  /// The retained eigenvectors U_𝓡 (dim×rank) after truncate().
+  Eigen::Block<const Eigen::MatrixXd, Eigen::Dynamic, Eigen::Dynamic, true> retained_eigenvectors()
+      const {
+    return U_.leftCols(rank_);
+  }
 
   /// K⁺ and Π = K K⁺ (both dim×dim, symmetric).
   void pinv(Eigen::Ref<Eigen::MatrixXd> out);
@@ -62,13 +74,20 @@ class TruncatedGramPinv {
  private:
   using SmallMatrix =
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmallCapacity, kSmallCapacity>;
+  void factor_derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdot,
+                          Eigen::Ref<Eigen::MatrixXd> pinv_dot,
+                          Eigen::Ref<Eigen::MatrixXd> projector_dot);
+
   int dim_, rank_ = 0;
+  int factor_cols_ = 0;  // d after decompose_factor(), 0 after decompose()
   SmallMatrix small_input_;
   Eigen::SelfAdjointEigenSolver<SmallMatrix> small_;
   Eigen::MatrixXd large_input_;
   Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::NoQRPreconditioner> large_;
   Eigen::VectorXd lambda_;
-  Eigen::MatrixXd U_, H_, X_, Y_, W_;  // dim×dim
+  Eigen::MatrixXd U_, H_, X_, Y_, W_;  // dim×dim (U_: retained columns only after a factor)
+  Eigen::MatrixXd AV_;                 // dim×8: A v_a after decompose_factor()
+  Eigen::VectorXd t_;                  // dim
 };
 
 }  // namespace hitrack

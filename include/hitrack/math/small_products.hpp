@@ -1,0 +1,50 @@
+#pragma once
+// Matrix products at the sizes of one control step (n, m_i ≲ 20).
+//
+// Eigen evaluates a dynamic-size product whose rows + cols + depth reach 20
+// with its cache-blocked GEMM kernel; at 7×7×17 the blocking set-up costs more
+// than the arithmetic, and a step runs about a hundred such products. Below
+// `kLazyProductLimit` these helpers use Eigen's coefficient-based lazy
+// product instead (no temporaries, no blocking); larger products still go to
+// GEMM. Both paths are allocation-free when `dst` does not alias the operands.
+
+#include <Eigen/Core>
+
+namespace hitrack {
+
+inline constexpr Eigen::Index kLazyProductLimit = 48;
+
+template <typename A, typename B>
+inline bool use_lazy_product(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
+  return a.rows() + a.cols() + b.cols() < kLazyProductLimit;
+}
+
+/// dst = a b
+template <typename D, typename A, typename B>
+inline void set_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
+  if (use_lazy_product(a, b))
+    dst.noalias() = a.lazyProduct(b);
+  else
+    dst.noalias() = a * b;
+}
+
+/// dst += a b
+template <typename D, typename A, typename B>
+inline void add_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
+  if (use_lazy_product(a, b))
+    dst.noalias() += a.lazyProduct(b);
+  else
+    dst.noalias() += a * b;
+}
+
+/// dst −= a b
+template <typename D, typename A, typename B>
+inline void subtract_product(D&& dst, const Eigen::MatrixBase<A>& a,
+                             const Eigen::MatrixBase<B>& b) {
+  if (use_lazy_product(a, b))
+    dst.noalias() -= a.lazyProduct(b);
+  else
+    dst.noalias() -= a * b;
+}
+
+}  // namespace hitrack
