@@ -128,6 +128,48 @@ struct KdlModel::Impl {
     jnt_o = jnt_zd = jnt_od = jnt_z;
   }
 
+  // The forward pass: segment tip poses and twists, joint axes and their rates,
+  // at (q, q̇); all that the frames need.
+  void forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                          const Eigen::Ref<const Eigen::VectorXd>& qd) {
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d p = Eigen::Vector3d::Zero(), vel = Eigen::Vector3d::Zero(),
+                    omega = Eigen::Vector3d::Zero();
+    for (int s_i = 0; s_i < segments(); ++s_i) {
+      const KDL::Segment& seg = chain.getSegment(s_i);
+      const int j = joint_of_segment[s_i];
+      const double qj = j >= 0 ? q(j) : 0.0;
+      const KDL::Frame local = seg.pose(qj);
+      const Eigen::Vector3d p_new = p + R * to_eigen(local.p);
+      const Eigen::Matrix3d R_new = R * to_eigen(local.M);
+      // velocity of the new origin as a point of the parent body
+      Eigen::Vector3d v_new = vel + omega.cross(p_new - p);
+      Eigen::Vector3d w_new = omega;
+      if (j >= 0) {
+        const Eigen::Vector3d z = R * to_eigen(seg.getJoint().JointAxis());
+        const Eigen::Vector3d o = p + R * to_eigen(seg.getJoint().JointOrigin());
+        jnt_z[j] = z;
+        jnt_o[j] = o;
+        jnt_zd[j] = omega.cross(z);
+        jnt_od[j] = vel + omega.cross(o - p);
+        if (prismatic[j]) {
+          v_new += qd(j) * z;
+        } else {
+          w_new += qd(j) * z;
+          v_new += qd(j) * z.cross(p_new - o);
+        }
+      }
+      R = R_new;
+      p = p_new;
+      vel = v_new;
+      omega = w_new;
+      seg_R[s_i] = R;
+      seg_p[s_i] = p;
+      seg_v[s_i] = vel;
+      seg_w[s_i] = omega;
+    }
+  }
+
   // Registers the links fixed (directly or through other fixed links) to chain
   // link `link` but not on the chain as frames on it, and adds their inertia to
   // `body` (null for the base, whose mass does not matter).
@@ -387,43 +429,13 @@ void KdlModel::compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
     }
   }
 
-  // forward pass: segment tip poses and twists, joint axes and their rates
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d p = Eigen::Vector3d::Zero(), vel = Eigen::Vector3d::Zero(),
-                  omega = Eigen::Vector3d::Zero();
-  for (int s_i = 0; s_i < w.segments(); ++s_i) {
-    const KDL::Segment& seg = w.chain.getSegment(s_i);
-    const int j = w.joint_of_segment[s_i];
-    const double qj = j >= 0 ? q(j) : 0.0;
-    const KDL::Frame local = seg.pose(qj);
-    const Eigen::Vector3d p_new = p + R * to_eigen(local.p);
-    const Eigen::Matrix3d R_new = R * to_eigen(local.M);
-    // velocity of the new origin as a point of the parent body
-    Eigen::Vector3d v_new = vel + omega.cross(p_new - p);
-    Eigen::Vector3d w_new = omega;
-    if (j >= 0) {
-      const Eigen::Vector3d z = R * to_eigen(seg.getJoint().JointAxis());
-      const Eigen::Vector3d o = p + R * to_eigen(seg.getJoint().JointOrigin());
-      w.jnt_z[j] = z;
-      w.jnt_o[j] = o;
-      w.jnt_zd[j] = omega.cross(z);
-      w.jnt_od[j] = vel + omega.cross(o - p);
-      if (w.prismatic[j]) {
-        v_new += qd(j) * z;
-      } else {
-        w_new += qd(j) * z;
-        v_new += qd(j) * z.cross(p_new - o);
-      }
-    }
-    R = R_new;
-    p = p_new;
-    vel = v_new;
-    omega = w_new;
-    w.seg_R[s_i] = R;
-    w.seg_p[s_i] = p;
-    w.seg_v[s_i] = vel;
-    w.seg_w[s_i] = omega;
-  }
+  w.forward_kinematics(q, qd);
+}
+
+// The frames read the forward pass only (compute_native_frame).
+void KdlModel::compute_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                  const Eigen::Ref<const Eigen::VectorXd>& qd) {
+  impl_->forward_kinematics(q, qd);
 }
 
 void KdlModel::compute_native_frame(int native_index, FrameKinematics& out) {

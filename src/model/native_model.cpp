@@ -251,35 +251,54 @@ std::unique_ptr<RobotModel> NativeModel::clone() const {
 }
 
 // ------------------------------------------------------------ evaluation
+void NativeModel::propagate_kinematics(int k, double q, double qd) {
+  Eigen::Matrix3d parent_rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d parent_position = Eigen::Vector3d::Zero();
+  Vector6d parent_twist = Vector6d::Zero();
+  if (k > 0) {
+    const BodyState& parent = state_[k - 1];
+    parent_rotation = parent.rotation;
+    parent_position = parent.position;
+    parent_twist = parent.twist;
+  }
+  const Body& b = bodies_[k];
+  BodyState& s = state_[k];
+  const Eigen::Matrix3d joint_rotation = parent_rotation * b.tree.linear();
+  Eigen::Vector3d position = parent_position;
+  position.noalias() += parent_rotation * b.tree.translation();
+  const Eigen::Vector3d z = joint_rotation * b.axis;
+  if (b.prismatic) {
+    s.rotation = joint_rotation;
+    position += q * z;
+    s.motion_subspace << 0, 0, 0, z;
+  } else {
+    s.rotation.noalias() = joint_rotation * Eigen::AngleAxisd(q, b.axis).toRotationMatrix();
+    s.motion_subspace << z, position.cross(z);
+  }
+  s.position = position;
+  // Ṡ_k = V_k × S_k = V_{k−1} × S_k (S_k × S_k = 0); the parent's twist keeps
+  // Ṡ_1 exactly zero
+  s.motion_subspace_rate = spatial::cross_motion(parent_twist, s.motion_subspace);
+  s.twist = parent_twist + qd * s.motion_subspace;
+}
+
+// The frames read pose, S, Ṡ and V only (compute_native_frame).
+void NativeModel::compute_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                     const Eigen::Ref<const Eigen::VectorXd>& qd) {
+  for (int k = 0; k < dof(); ++k) propagate_kinematics(k, q(k), qd(k));
+}
+
 void NativeModel::compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
                                    const Eigen::Ref<const Eigen::VectorXd>& qd) {
   const int n = dof();
 
   // forward pass: poses, S, V, Ṡ, and each body's I, İ and momentum (the
   // composite slots hold the body's own values until the backward pass)
-  Eigen::Matrix3d parent_rotation = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d parent_position = Eigen::Vector3d::Zero();
-  Vector6d parent_twist = Vector6d::Zero();
   for (int k = 0; k < n; ++k) {
+    propagate_kinematics(k, q(k), qd(k));
     const Body& b = bodies_[k];
     BodyState& s = state_[k];
-    const Eigen::Matrix3d joint_rotation = parent_rotation * b.tree.linear();
-    Eigen::Vector3d position = parent_position;
-    position.noalias() += parent_rotation * b.tree.translation();
-    const Eigen::Vector3d z = joint_rotation * b.axis;
-    if (b.prismatic) {
-      s.rotation = joint_rotation;
-      position += q(k) * z;
-      s.motion_subspace << 0, 0, 0, z;
-    } else {
-      s.rotation.noalias() = joint_rotation * Eigen::AngleAxisd(q(k), b.axis).toRotationMatrix();
-      s.motion_subspace << z, position.cross(z);
-    }
-    s.position = position;
-    // Ṡ_k = V_k × S_k = V_{k−1} × S_k (S_k × S_k = 0); the parent's twist keeps
-    // Ṡ_1 exactly zero
-    s.motion_subspace_rate = spatial::cross_motion(parent_twist, s.motion_subspace);
-    s.twist = parent_twist + qd(k) * s.motion_subspace;
+    const Eigen::Vector3d& position = s.position;
 
     // I_k about the world origin
     const Eigen::Vector3d c = position + s.rotation * b.com;
@@ -300,10 +319,6 @@ void NativeModel::compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
         w_ic + w_ic.transpose() +
         b.mass * (2.0 * c.dot(c_dot) * Eigen::Matrix3d::Identity() - c_cdot - c_cdot.transpose());
     s.composite_momentum = s.composite.apply(s.twist);
-
-    parent_rotation = s.rotation;
-    parent_position = position;
-    parent_twist = s.twist;
   }
 
   // backward pass: composites, then the per-joint vectors F, a, d

@@ -72,10 +72,10 @@ void PlanarArm::point_jacobian(int k, const Eigen::Vector2d& p, const Eigen::Vec
   }
 }
 
-void PlanarArm::compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
-                                 const Eigen::Ref<const Eigen::VectorXd>& qd) {
+// Absolute angles, joint positions and velocities: what the frames need.
+void PlanarArm::compute_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                   const Eigen::Ref<const Eigen::VectorXd>& qd) {
   const int n = dof();
-  // absolute angles, joint positions and velocities
   double th = 0.0, thd = 0.0;
   for (int k = 0; k < n; ++k) {
     th += q(k);
@@ -87,6 +87,12 @@ void PlanarArm::compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
     origin_.col(k + 1) = origin_.col(k) + parameters_.links[k].length * axis;
     origin_dot_.col(k + 1) = origin_dot_.col(k) + parameters_.links[k].length * axis_dot;
   }
+}
+
+void PlanarArm::compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 const Eigen::Ref<const Eigen::VectorXd>& qd) {
+  const int n = dof();
+  PlanarArm::compute_kinematics(q, qd);
   inertia_.setZero();
   coriolis_.setZero();
   gravity_.setZero();

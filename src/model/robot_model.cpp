@@ -87,6 +87,23 @@ void RobotModel::update(const Eigen::Ref<const Eigen::VectorXd>& q,
   q_ = q;
   qd_ = qd;
   compute_dynamics(q, qd);
+  update_frames();
+}
+
+void RobotModel::update_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                   const Eigen::Ref<const Eigen::VectorXd>& qd) {
+  q_ = q;
+  qd_ = qd;
+  compute_kinematics(q, qd);
+  update_frames();
+}
+
+void RobotModel::compute_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                    const Eigen::Ref<const Eigen::VectorXd>& qd) {
+  compute_dynamics(q, qd);
+}
+
+void RobotModel::update_frames() {
   // parents precede children in frames_, so one pass suffices
   for (Frame& f : frames_) {
     if (!f.requested) continue;

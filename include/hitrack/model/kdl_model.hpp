@@ -27,6 +27,7 @@
 //   revolute joint j with world axis z_j through o_j, frame origin p:
 //     J_j = [z_j × (p − o_j); z_j],  J̇_j = [ż_j × (p − o_j) + z_j × (ṗ − ȯ_j); ż_j]
 //   prismatic:  J_j = [z_j; 0],  J̇_j = [ż_j; 0],   with ż_j = ω_parent × z_j.
+// update_kinematics() runs this forward pass alone (no KDL solver calls).
 //
 // Setup (construction) throws std::invalid_argument (bad content) or
 // std::runtime_error (unreadable file) with a message that starts with the file
@@ -93,6 +94,8 @@ class KdlModel final : public RobotModel {
  protected:
   void compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
                         const Eigen::Ref<const Eigen::VectorXd>& qd) override;
+  void compute_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                          const Eigen::Ref<const Eigen::VectorXd>& qd) override;
   void compute_native_frame(int native_index, FrameKinematics& out) override;
 
  private:

@@ -24,6 +24,9 @@
 //   I_k, İ_k    spatial inertia and its rate (spatial.hpp), μ_k = I_k V_k
 //
 // then one backward pass sums the composites I^c_k = Σ_{i≥k} I_i, İ^c_k, μ^c_k.
+// The frames need only the first four lines (pose, S, V, Ṡ): that is all
+// update_kinematics() computes (compute_kinematics), without I, İ, μ, the
+// backward pass, M, C and g.
 //
 // M (CRBA): with the columns of the body Jacobians J_k = [S_1 … S_k 0 …],
 //   M = Σ_k J_kᵀ I_k J_k  ⇒  M_ij = S_iᵀ I^c_j S_j  (i ≤ j).
@@ -107,6 +110,8 @@ class NativeModel final : public RobotModel {
  protected:
   void compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
                         const Eigen::Ref<const Eigen::VectorXd>& qd) override;
+  void compute_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                          const Eigen::Ref<const Eigen::VectorXd>& qd) override;
   void compute_native_frame(int native_index, FrameKinematics& out) override;
 
  private:
@@ -141,6 +146,9 @@ class NativeModel final : public RobotModel {
                               const std::string& base, const std::string& tip,
                               const Eigen::Vector3d& gravity);
   explicit NativeModel(Description description);
+  // The forward-pass kinematics of body k (pose, S_k, Ṡ_k, V_k) from its
+  // parent's, which must be current (state_[k − 1], or the base for k = 0).
+  void propagate_kinematics(int k, double q, double qd);
 
   // description
   std::string source_, base_, tip_;

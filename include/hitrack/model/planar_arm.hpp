@@ -14,6 +14,8 @@
 //
 // Native frames: "base" (fixed), "link1" … "linkN" (origin at joint k, x along
 // the link) and "ee" (the tip of the last link, same orientation as linkN).
+// They need the link angles and joint positions only, which is all that
+// update_kinematics() computes.
 
 #include "hitrack/model/robot_model.hpp"
 
@@ -47,6 +49,8 @@ class PlanarArm final : public RobotModel {
  protected:
   void compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
                         const Eigen::Ref<const Eigen::VectorXd>& qd) override;
+  void compute_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                          const Eigen::Ref<const Eigen::VectorXd>& qd) override;
   void compute_native_frame(int native_index, FrameKinematics& out) override;
 
  private:

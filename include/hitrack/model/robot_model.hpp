@@ -15,6 +15,14 @@
 //
 // Description/workspace: everything is sized at construction; update() performs
 // no heap allocation and never throws.
+//
+// Two evaluations. update() is the full one the controller needs: M, C, g and
+// the requested frames. update_kinematics() refreshes the requested frames only,
+// for users that map joint motions to task motions and never read the dynamics
+// (references mapped from a joint trajectory, TaskMappedReference): a backend
+// overrides compute_kinematics() with its forward pass alone and skips the cost
+// of M, C and g. The default compute_kinematics() runs compute_dynamics(), so a
+// backend that does not override it stays correct, only not cheaper.
 
 #include <memory>
 #include <string>
@@ -68,7 +76,8 @@ class RobotModel {
   /// Throws std::invalid_argument if the name exists or the parent does not.
   int add_frame(const std::string& name, const std::string& parent,
                 const Eigen::Isometry3d& offset);
-  /// Asks update() to compute this frame (and what it hangs on). Setup only.
+  /// Asks update() and update_kinematics() to compute this frame (and what it
+  /// hangs on). Setup only.
   void request_frame(int index);
   bool frame_requested(int index) const { return frames_.at(index).requested; }
 
@@ -77,16 +86,26 @@ class RobotModel {
   /// throw. Non-finite input gives non-finite output; callers check the input.
   void update(const Eigen::Ref<const Eigen::VectorXd>& q,
               const Eigen::Ref<const Eigen::VectorXd>& qd);
+  /// Evaluates every requested frame (and q(), qd()) at (q, q̇), the same values
+  /// update() gives them, but NOT M, C and g: afterwards inertia(), coriolis()
+  /// and gravity() are stale (they may still belong to an earlier update(), or,
+  /// for a backend without a kinematics-only pass, to this state) and must not
+  /// be read as those of (q, q̇). For models whose users read frames only. No
+  /// allocation, no throw.
+  void update_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                         const Eigen::Ref<const Eigen::VectorXd>& qd);
 
-  /// M(q), n×n, symmetric positive definite.
+  /// M(q), n×n, symmetric positive definite, at the last update() (stale after
+  /// update_kinematics()).
   const Eigen::MatrixXd& inertia() const { return inertia_; }
-  /// C(q, q̇), n×n, with Ṁ = C + Cᵀ.
+  /// C(q, q̇), n×n, with Ṁ = C + Cᵀ, at the last update() (stale after
+  /// update_kinematics()).
   const Eigen::MatrixXd& coriolis() const { return coriolis_; }
-  /// g(q), size n.
+  /// g(q), size n, at the last update() (stale after update_kinematics()).
   const Eigen::VectorXd& gravity() const { return gravity_; }
-  /// A requested frame's kinematics after update().
+  /// A requested frame's kinematics after update() or update_kinematics().
   const FrameKinematics& frame(int index) const { return frames_[index].kinematics; }
-  /// The (q, q̇) of the last update.
+  /// The (q, q̇) of the last update() or update_kinematics().
   const Eigen::VectorXd& q() const { return q_; }
   const Eigen::VectorXd& qd() const { return qd_; }
 
@@ -105,8 +124,14 @@ class RobotModel {
   /// Fill inertia_, coriolis_, gravity_ at (q, q̇).
   virtual void compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
                                 const Eigen::Ref<const Eigen::VectorXd>& qd) = 0;
+  /// Prepare what compute_native_frame() needs at (q, q̇), without M, C, g (for
+  /// update_kinematics()). The default runs compute_dynamics(): correct for every
+  /// backend; override it with the forward pass alone where that is cheaper.
+  virtual void compute_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                  const Eigen::Ref<const Eigen::VectorXd>& qd);
   /// Fill `out` for native frame `native_index` (the index returned by
-  /// add_native_frame) at the (q, q̇) of the current update.
+  /// add_native_frame) at the (q, q̇) of the current update() or
+  /// update_kinematics().
   virtual void compute_native_frame(int native_index, FrameKinematics& out) = 0;
 
   Eigen::MatrixXd inertia_;
@@ -122,6 +147,8 @@ class RobotModel {
     bool requested = false;
     FrameKinematics kinematics;
   };
+  // the requested frames, after compute_dynamics() or compute_kinematics()
+  void update_frames();
   void derive_frame(const Frame& parent, const Eigen::Isometry3d& offset,
                     FrameKinematics& out) const;
 
