@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "hitrack/reference/mapped_joint_trajectory.hpp"
 #include "hitrack/reference/task_mapped_reference.hpp"
 #include "hitrack/reference/waypoint_trajectory.hpp"
 #include "hitrack/sim/model_plant.hpp"
@@ -97,6 +98,30 @@ TEST(Allocation, BaselineStepAllocatesNothingUpToTheSingularity) {
   }
   EXPECT_EQ(status, StepStatus::singular);
   EXPECT_EQ(allocations, 0);
+}
+
+// References sharing one evaluation of q_d (the first evaluation at each t
+// computes, the second hits the cache) allocate nothing either.
+TEST(Allocation, ReferencesSharingOneJointTrajectoryAllocateNothing) {
+  auto arm = fig4_arm();
+  auto qref = std::make_shared<WaypointTrajectory>(
+      std::vector<double>{0, 2, 2.5, 4.5},
+      std::vector<Eigen::VectorXd>{Eigen::Vector2d(-0.1, 1.2), Eigen::Vector2d(0.5, 0.0),
+                                   Eigen::Vector2d(0.5, 0.0), Eigen::Vector2d(-0.1, 1.2)});
+  PositionTask tip("tip", *arm, "ee", std::vector<int>{0, 1});
+  PositionTask elbow("elbow", *arm, "link2", std::vector<int>{0, 1});
+  auto shared = std::make_shared<MappedJointTrajectory>(*arm, qref);
+  TaskMappedReference tip_reference(shared, *arm, tip), elbow_reference(shared, *arm, elbow);
+  Eigen::VectorXd x(2), xd(2), xdd(2);
+  long allocations = 0;
+  for (int k = 0; k < 4500; ++k) {
+    Counting counting;
+    tip_reference.evaluate(k * 1e-3, x, xd, xdd);
+    elbow_reference.evaluate(k * 1e-3, x, xd, xdd);
+    allocations += g_allocations;
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(shared->computed_evaluations(), 4500);
 }
 
 TEST(Allocation, TheCounterSeesAllocations) {

@@ -13,6 +13,7 @@
 
 #include "hitrack/model/kdl_model.hpp"
 #include "hitrack/model/native_model.hpp"
+#include "hitrack/reference/mapped_joint_trajectory.hpp"
 #include "hitrack/reference/reference.hpp"
 #include "hitrack/reference/task_mapped_reference.hpp"
 #include "hitrack/sim/model_plant.hpp"
@@ -326,7 +327,13 @@ void read_ik_trajectory(const std::string& name, const YamlValue& v, Scenario& s
 
 // ------------------------------------------------------------------ references
 
+// One evaluation of each joint trajectory per time step for all the references
+// mapped from it on one model (mapped_joint_trajectory.hpp), by (trajectory, model).
+using SharedJointTrajectories = std::map<std::pair<const Reference*, const RobotModel*>,
+                                         std::shared_ptr<MappedJointTrajectory>>;
+
 std::shared_ptr<Reference> read_reference(const YamlValue& v, const Task& task, const Scenario& s,
+                                          SharedJointTrajectories& shared,
                                           std::string& description) {
   v.require_map("a reference (a map with constant, times/waypoints, mapped or trajectory)");
   const std::string kind = v.one_of({"constant", "waypoints", "mapped", "trajectory"});
@@ -355,7 +362,11 @@ std::shared_ptr<Reference> read_reference(const YamlValue& v, const Task& task, 
       description = "mapped from trajectory '" + source.text() + "'";
     }
     try {
-      return std::make_shared<TaskMappedReference>(*s.model, task, joint_reference);
+      std::shared_ptr<MappedJointTrajectory>& evaluation =
+          shared[{joint_reference.get(), s.model.get()}];
+      if (!evaluation)
+        evaluation = std::make_shared<MappedJointTrajectory>(*s.model, joint_reference);
+      return std::make_shared<TaskMappedReference>(evaluation, *s.model, task);
     } catch (const std::invalid_argument& e) {
       v.fail(e.what());
     }
@@ -429,9 +440,12 @@ void read_stack(const YamlValue& v, Scenario& s) {
   context.task = [&s, &context](const std::string& name, const YamlValue& entry) {
     return detail::build_task(name, entry, *s.model, context, {});
   };
-  context.reference = [&s](const YamlValue& node, const Task& task) {
+  // every reference mapped from one joint trajectory, the gates' included,
+  // shares one evaluation of it
+  SharedJointTrajectories shared;
+  context.reference = [&s, &shared](const YamlValue& node, const Task& task) {
     std::string ignored;
-    return read_reference(node, task, s, ignored);
+    return read_reference(node, task, s, shared, ignored);
   };
   for (int i = 0; i < v.size(); ++i) {
     const YamlValue entry = v.element(i);
@@ -454,7 +468,8 @@ void read_stack(const YamlValue& v, Scenario& s) {
     if (const auto* gated = dynamic_cast<const GatedTask*>(level.task.get()))
       reference_task = &gated->inner();
     std::string description;
-    level.reference = read_reference(entry.get("reference"), *reference_task, s, description);
+    level.reference =
+        read_reference(entry.get("reference"), *reference_task, s, shared, description);
     level.gains = read_gains(entry.find("gains"), level.task->dim());
     s.stack.push_back(std::move(level));
     s.reference_descriptions.push_back(description);

@@ -4,39 +4,56 @@
 
 namespace hitrack {
 
-TaskMappedReference::TaskMappedReference(const RobotModel& model, const Task& task,
-                                         std::shared_ptr<Reference> joint_reference)
-    : Reference(task.dim()),
-      model_(model.clone()),
-      task_(task.clone()),
-      joint_reference_(std::move(joint_reference)) {
-  if (!joint_reference_)
+namespace {
+
+// The checks of the single-reference constructor, with its messages, before the
+// private MappedJointTrajectory is made.
+std::shared_ptr<MappedJointTrajectory> private_joint_trajectory(
+    const RobotModel& model, const Task& task, std::shared_ptr<Reference> joint_reference) {
+  if (!joint_reference)
     throw std::invalid_argument("TaskMappedReference: no joint reference for task '" + task.name() +
                                 "'");
-  if (joint_reference_->dim() != model.dof())
+  if (joint_reference->dim() != model.dof())
     throw std::invalid_argument("TaskMappedReference: task '" + task.name() +
                                 "': the joint reference has dimension " +
-                                std::to_string(joint_reference_->dim()) + ", the model has " +
+                                std::to_string(joint_reference->dim()) + ", the model has " +
                                 std::to_string(model.dof()) + " joints");
+  return std::make_shared<MappedJointTrajectory>(model, std::move(joint_reference));
+}
+
+}  // namespace
+
+TaskMappedReference::TaskMappedReference(const RobotModel& model, const Task& task,
+                                         std::shared_ptr<Reference> joint_reference)
+    : TaskMappedReference(private_joint_trajectory(model, task, std::move(joint_reference)), model,
+                          task) {}
+
+TaskMappedReference::TaskMappedReference(std::shared_ptr<MappedJointTrajectory> joint_trajectory,
+                                         const RobotModel& model, const Task& task)
+    : Reference(task.dim()), joint_trajectory_(std::move(joint_trajectory)), task_(task.clone()) {
+  if (!joint_trajectory_)
+    throw std::invalid_argument("TaskMappedReference: no joint trajectory for task '" +
+                                task.name() + "'");
   if (task.dof() != model.dof())
     throw std::invalid_argument("TaskMappedReference: task '" + task.name() + "' was built for " +
                                 std::to_string(task.dof()) + " joints, the model has " +
                                 std::to_string(model.dof()));
-  q_.setZero(model.dof());
-  qd_.setZero(model.dof());
-  qdd_.setZero(model.dof());
+  joint_trajectory_->add_task(model, task);
 }
 
 void TaskMappedReference::evaluate(double t, Eigen::Ref<Eigen::VectorXd> x,
                                    Eigen::Ref<Eigen::VectorXd> xd,
                                    Eigen::Ref<Eigen::VectorXd> xdd) {
-  joint_reference_->evaluate(t, q_, qd_, qdd_);
-  model_->update(q_, qd_);
-  task_->update(*model_, t);
+  // a cache hit if another reference of the same q_d was evaluated at t; a task
+  // that evaluates references in its update (a gated task's desired signal)
+  // does so at this t, so the shared model stays at q_d(t) throughout
+  MappedJointTrajectory& q_d = *joint_trajectory_;
+  q_d.evaluate(t);
+  task_->update(q_d.model(), t);
   x = task_->value();
-  xd.noalias() = task_->jacobian() * qd_;
-  xdd.noalias() = task_->jacobian() * qdd_;
-  xdd.noalias() += task_->jacobian_dot() * qd_;
+  xd.noalias() = task_->jacobian() * q_d.qd();
+  xdd.noalias() = task_->jacobian() * q_d.qdd();
+  xdd.noalias() += task_->jacobian_dot() * q_d.qd();
 }
 
 }  // namespace hitrack

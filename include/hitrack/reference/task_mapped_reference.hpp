@@ -4,12 +4,18 @@
 // References derived from one q_d(t) are compatible with each other by
 // construction (Section III-B, footnote 3): q_d satisfies every task at once.
 //
-// It evaluates its own copies of the model and of the task, so it does not
-// disturb the controller's workspace; evaluate() is real-time safe.
+// It evaluates its own copy of the task on a model copy that is not the
+// controller's, so it does not disturb the controller's workspace; evaluate() is
+// real-time safe. q_d and the model copy live in a MappedJointTrajectory, which
+// evaluates them once per t (kinematics only: f, J and J̇ need the frames, not
+// M, C, g) for every reference that shares it: give all references mapped from
+// one joint trajectory on one model the same MappedJointTrajectory (the
+// scenario loader does). The first constructor makes a private one.
 
 #include <memory>
 
 #include "hitrack/model/robot_model.hpp"
+#include "hitrack/reference/mapped_joint_trajectory.hpp"
 #include "hitrack/reference/reference.hpp"
 #include "hitrack/tasks/task.hpp"
 
@@ -19,17 +25,26 @@ class TaskMappedReference final : public Reference {
  public:
   /// `task` must have been built on `model` (its frames requested there);
   /// `joint_reference` has dimension model.dof(). Copies of the model and task
-  /// are taken. Throws std::invalid_argument on size mismatch.
+  /// are taken (the model's in a MappedJointTrajectory of its own). Throws
+  /// std::invalid_argument on size mismatch.
   TaskMappedReference(const RobotModel& model, const Task& task,
                       std::shared_ptr<Reference> joint_reference);
+  /// The same on a shared evaluation of q_d: `task` must have been built on
+  /// `model`, the model `joint_trajectory` was made from (or a clone of it);
+  /// its frames are requested in the shared copy (MappedJointTrajectory::add_task).
+  /// A copy of the task is taken. Throws std::invalid_argument for a null
+  /// `joint_trajectory`, a size mismatch or a model that does not fit.
+  TaskMappedReference(std::shared_ptr<MappedJointTrajectory> joint_trajectory,
+                      const RobotModel& model, const Task& task);
   void evaluate(double t, Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xd,
                 Eigen::Ref<Eigen::VectorXd> xdd) override;
 
+  /// The (possibly shared) evaluation of q_d this reference maps.
+  const MappedJointTrajectory& joint_trajectory() const { return *joint_trajectory_; }
+
  private:
-  std::unique_ptr<RobotModel> model_;
+  std::shared_ptr<MappedJointTrajectory> joint_trajectory_;
   std::unique_ptr<Task> task_;
-  std::shared_ptr<Reference> joint_reference_;
-  Eigen::VectorXd q_, qd_, qdd_;
 };
 
 }  // namespace hitrack
