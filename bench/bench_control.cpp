@@ -7,8 +7,8 @@
 //   BM_ControlStep/<s>/model        RobotModel::update on a clone of the controller's model
 //   BM_ControlStep/<s>/tasks        every task's update + difference and every reference's
 //                                   evaluate, on a model updated (untimed) at the state
-//   BM_ControlStep/<s>/references   every reference's evaluate alone (a TaskMappedReference
-//                                   runs a full model update of its own copy each time)
+//   BM_ControlStep/<s>/references   every reference's evaluate alone (references mapped from
+//                                   one q_d share one kinematics-only evaluation per t)
 //   BM_ControlStep/<s>/task_updates every task's update + difference alone (a gated task
 //                                   evaluates its desired-signal reference here)
 //   BM_ControlStep/<s>/hierarchy    Hierarchy::compute at the recorded M, Ṁ = C + Cᵀ, J, J̇
