@@ -102,7 +102,7 @@ bool Hierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     set_product(Kpd, Yd.transpose(), Y);
     Kd = Kpd + Kpd.transpose();
     TruncatedGramPinv& g = gram_[i];
-    if (free < mi && free <= TruncatedGramPinv::kSmallCapacity) {
+    if (free >= 1 && free < mi && free <= TruncatedGramPinv::kSmallCapacity) {
       auto A = A_.topLeftCorner(mi, free);  // K_i = A Aᵀ, A = B_i Z
       set_product(A, B, Z_.rightCols(free));
       g.decompose_factor(A);
@@ -128,7 +128,7 @@ bool Hierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     }
     out.total_rank += rank;
     if (i + 1 < r && rank < free) remove_from_basis(g, Y, rank, free);
-    free -= rank;
+    free = std::max(free - rank, 0);  // rank ≤ free up to round-off; never negative
 
     // K_i⁺, d(K_i⁺), Π_i = K_i K_i⁺ and Π̇_i; the off-diagonal blocks of Π vanish by (10)
     auto Pi = out.Pi.block(o, o, mi, mi);
