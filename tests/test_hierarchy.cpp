@@ -295,6 +295,44 @@ TEST(Hierarchy, AgreesWithTheSvdTranscription) {
   EXPECT_GT(factored_tasks, 50) << "tasks with more rows than freedom left must occur";
 }
 
+// The same comparison on random matrices for sizes the robot stacks above do
+// not reach: n = 12 and 20, tasks with m_i > 8 (the Jacobi-SVD path of the
+// eigenproblem), the factor path with m_i > 8, more than 8 DoF left, and
+// products large enough for Eigen's GEMM.
+TEST(Hierarchy, AgreesWithTheSvdTranscriptionOnLargeRandomStacks) {
+  std::mt19937 rng(24);
+  int factored = 0;
+  for (const auto& [n, dims] : std::vector<std::pair<int, std::vector<int>>>{
+           {12, {3, 4, 12}}, {20, {6, 6, 20}}, {20, {3, 20}}, {12, {2, 12, 12}}, {16, {8, 3, 16}}}) {
+    const StackLayout layout(dims);
+    const Eigen::MatrixXd G = random_matrix(rng, n, n), S = random_matrix(rng, n, n);
+    const Eigen::MatrixXd M = G * G.transpose() + n * Eigen::MatrixXd::Identity(n, n);
+    const Eigen::MatrixXd Mdot = S + S.transpose();
+    Eigen::MatrixXd J = random_matrix(rng, layout.total, n), Jdot = random_matrix(rng, layout.total, n);
+    J.bottomRows(n).setIdentity();  // a final joint task
+    Jdot.bottomRows(n).setZero();
+    Hierarchy fast(n, layout, 0.05);
+    SvdHierarchy ref(n, layout, 0.05);
+    ASSERT_TRUE(fast.compute(M, Mdot, J, Jdot));
+    ASSERT_TRUE(ref.compute(M, Mdot, J, Jdot));
+    const StackDecomposition &a = fast.result(), &b = ref.result();
+    ASSERT_EQ(a.ranks, b.ranks) << "n = " << n;
+    auto close = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+      return max_abs(x - y) <= 1e-9 * std::max(1.0, max_abs(y));
+    };
+    EXPECT_TRUE(close(a.jbar, b.jbar)) << n;
+    EXPECT_TRUE(close(a.jbar_dot, b.jbar_dot)) << n;
+    EXPECT_TRUE(close(a.jbar_pinv, b.jbar_pinv)) << n;
+    EXPECT_TRUE(close(a.jbar_pinv_dot, b.jbar_pinv_dot)) << n;
+    EXPECT_TRUE(close(a.T_dot, b.T_dot)) << n;
+    EXPECT_TRUE(close(a.Pi_dot, b.Pi_dot)) << n;
+    for (int i = 0; i <= layout.count(); ++i)
+      EXPECT_TRUE(close(fast.projector_dot(i), ref.projector_dot(i))) << n << ", P_" << i;
+    factored += fast.factored_tasks();
+  }
+  EXPECT_GT(factored, 0);
+}
+
 TEST(Hierarchy, StretchedArmHandsTheLostDirectionToTheNextTask) {
   // Fig. 4: at the fully stretched arm the tip task keeps one direction
   // (rank 1), the joint task below gets the other.

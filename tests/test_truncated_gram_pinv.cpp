@@ -145,3 +145,21 @@ TEST(TruncatedGramPinv, RepeatedRetainedEigenvaluesAndRankZero) {
   EXPECT_EQ(max_abs(Pi), 0.0);
   EXPECT_THROW(TruncatedGramPinv(0), std::invalid_argument);
 }
+
+// A non-finite matrix retains nothing on every path, and nothing of the
+// previous decomposition survives (the k > 8 solver would otherwise keep it).
+TEST(TruncatedGramPinv, NonFiniteInputRetainsNothing) {
+  for (int k : {3, 10}) {
+    TruncatedGramPinv g(k);
+    g.decompose(Eigen::MatrixXd::Identity(k, k));
+    ASSERT_EQ(g.truncate(0.0025), k);
+    Eigen::MatrixXd K = Eigen::MatrixXd::Identity(k, k);
+    K(1, 1) = std::numeric_limits<double>::quiet_NaN();
+    g.decompose(K);
+    EXPECT_EQ(g.truncate(0.0025), 0) << k;
+    Eigen::MatrixXd A = Eigen::MatrixXd::Ones(k, 2);
+    A(0, 1) = std::numeric_limits<double>::infinity();
+    g.decompose_factor(A);
+    EXPECT_EQ(g.truncate(0.0025), 0) << k;
+  }
+}

@@ -53,6 +53,8 @@ class Hierarchy final : public TaskSpaceDecomposition {
   /// stack, a task of dimension < 1 or a negative threshold.
   Hierarchy(int dof, StackLayout layout, double threshold = 0.05);
 
+  /// Ṁ must be symmetric (it is C + Cᵀ); the whole matrix is read, while only
+  /// the lower triangle of M is (Cholesky).
   bool compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
                const Eigen::Ref<const Eigen::MatrixXd>& Mdot,
                const Eigen::Ref<const Eigen::MatrixXd>& J,

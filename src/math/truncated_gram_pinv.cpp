@@ -3,6 +3,7 @@
 #include "hitrack/math/small_products.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace hitrack {
@@ -28,6 +29,10 @@ TruncatedGramPinv::TruncatedGramPinv(int dim)
 void TruncatedGramPinv::decompose(const Eigen::Ref<const Eigen::MatrixXd>& K) {
   rank_ = 0;
   factor_cols_ = 0;
+  if (!K.allFinite()) {  // nothing is retained (JacobiSVD would keep its last result)
+    lambda_.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
   if (dim_ <= kSmallCapacity) {
     small_input_ = K;
     small_.compute(small_input_);
@@ -49,8 +54,13 @@ void TruncatedGramPinv::decompose(const Eigen::Ref<const Eigen::MatrixXd>& K) {
 
 void TruncatedGramPinv::decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>& A) {
   const int d = static_cast<int>(A.cols());
+  eigen_assert(d >= 1 && d <= kSmallCapacity && d <= dim_ && A.rows() == dim_);
   rank_ = 0;
   factor_cols_ = d;
+  if (!A.allFinite()) {
+    lambda_.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
   auto G = small_input_;  // fixed capacity: no heap
   G.resize(d, d);
   set_product(G, A.transpose(), A);

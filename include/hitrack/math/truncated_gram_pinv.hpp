@@ -26,9 +26,11 @@
 // K for larger k. When a factor K = A Aᵀ with d < k columns is at hand
 // (decompose_factor), the d×d problem AᵀA = V Λ Vᵀ gives the same nonzero
 // spectrum, u_a = A v_a / √λ_a; the derivatives then do without the null
-// space of K, by splitting the discarded set into the d − r eigenvectors of
-// AᵀA (w_j = A v_j = √λ_j u_j) and the exact null space (N = E − Π minus those):
-//   Σ_{j∈𝓓} u_j u_jᵀ / (λ_a − λ_j) = N / λ_a + Σ_{j<d, j∈𝓓} w_j w_jᵀ / ((λ_a − λ_j) λ_a).
+// space of K: with N = E − Π (every discarded direction, the d − r discarded
+// eigenvectors of AᵀA included) and w_j = A v_j = √λ_j u_j for those d − r,
+//   Σ_{j∈𝓓} u_j u_jᵀ / (λ_a − λ_j) = N / λ_a + Σ_{j<d, j∈𝓓} w_j w_jᵀ / ((λ_a − λ_j) λ_a),
+// since 1/(λ_a − λ_j) = 1/λ_a + λ_j/((λ_a − λ_j) λ_a) and λ_j = 0 on the null space.
+// A non-finite K (or A) gives no retained eigenvalue (rank 0), on both paths.
 // Construct once per size; decompose(), decompose_factor(), truncate() and
 // the evaluations after them allocate nothing.
 
@@ -49,7 +51,7 @@ class TruncatedGramPinv {
   /// Eigen-decomposes K (dim×dim, symmetric; only its lower triangle is read
   /// for dim ≤ 8). Retains nothing until truncate().
   void decompose(const Eigen::Ref<const Eigen::MatrixXd>& K);
-  /// The same from a factor A (dim×d, K = A Aᵀ, 1 ≤ d ≤ 8) by the d×d
+  /// The same from a factor A (dim×d, K = A Aᵀ, 1 ≤ d ≤ min(dim, 8)) by the d×d
   /// eigenproblem of AᵀA; the eigenvalues beyond d are exactly zero.
   void decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>& A);
   /// Retains the eigenvalues > cut; returns the rank |𝓡|.
