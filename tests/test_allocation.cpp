@@ -10,7 +10,9 @@
 #include <cstdlib>
 #include <new>
 
+#include "hitrack/hierarchy.hpp"
 #include "hitrack/reference/mapped_joint_trajectory.hpp"
+#include "hitrack/tracking_law.hpp"
 #include "hitrack/reference/task_mapped_reference.hpp"
 #include "hitrack/reference/waypoint_trajectory.hpp"
 #include "hitrack/sim/model_plant.hpp"
@@ -122,6 +124,54 @@ TEST(Allocation, ReferencesSharingOneJointTrajectoryAllocateNothing) {
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(shared->computed_evaluations(), 4500);
+}
+
+// The hierarchy and the law at sizes the robot stacks do not reach, on random
+// matrices, for both laws: n = 12 and 20, the Jacobi-SVD path of a 12-row task
+// with 20 DoF free, the factor path of the joint tasks, Eigen's GEMM branch of
+// the products.
+TEST(Allocation, LargeStacksAllocateNothing) {
+  std::mt19937 rng(31);
+  for (const auto& [n, dims] :
+       std::vector<std::pair<int, std::vector<int>>>{{12, {3, 4, 12}}, {20, {12, 20}}}) {
+    const StackLayout layout(dims);
+    const int m = layout.total;
+    const Eigen::MatrixXd G = random_matrix(rng, n, n), S = random_matrix(rng, n, n);
+    const Eigen::MatrixXd M = G * G.transpose() + n * Eigen::MatrixXd::Identity(n, n);
+    const Eigen::MatrixXd C = S, Mdot = S + S.transpose();
+    Eigen::MatrixXd J = random_matrix(rng, m, n), Jdot = random_matrix(rng, m, n);
+    J.bottomRows(n).setIdentity();
+    Jdot.bottomRows(n).setZero();
+    const Eigen::VectorXd g = random_vector(rng, n, -1, 1), qd = random_vector(rng, n, -1, 1);
+    const Eigen::VectorXd xd = random_vector(rng, m, -1, 1), xdd = random_vector(rng, m, -1, 1),
+                          err = random_vector(rng, m, -0.1, 0.1);
+    std::vector<LawGains> gains;
+    for (int d : dims) gains.push_back({100.0 * Eigen::MatrixXd::Identity(d, d), {}, 5.0});
+    Hierarchy h(n, layout, 0.05);
+    TrackingLaw decoupled(n, layout, gains, ControlLaw::Decoupled),
+        feedforward(n, layout, gains, ControlLaw::Feedforward);
+    Eigen::VectorXd v(m), v_r(m), s(m), tau(n);
+    LawInputs in;
+    in.M = &M;
+    in.C = &C;
+    in.g = &g;
+    in.qd = &qd;
+    in.J = &J;
+    in.xd_d = &xd;
+    in.xdd_d = &xdd;
+    in.error = &err;
+    {
+      Counting counting;
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_TRUE(h.compute(M, Mdot, J, Jdot));
+        decoupled.evaluate(h.result(), in, {&v, &v_r, &s, &tau});
+        feedforward.evaluate(h.result(), in, {&v, &v_r, &s, &tau});
+      }
+    }
+    EXPECT_EQ(g_allocations, 0) << "n = " << n;
+    EXPECT_TRUE(tau.allFinite());
+    EXPECT_EQ(h.factored_tasks(), 1) << "the joint task takes the factor path";
+  }
 }
 
 TEST(Allocation, TheCounterSeesAllocations) {
