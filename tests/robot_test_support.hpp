@@ -5,12 +5,37 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
+#include "hitrack/model/robot_model.hpp"
+#include "test_support.hpp"
+
 namespace hitrack::test {
+
+/// Joint positions drawn uniformly within the model's limits (±π where a joint
+/// has none).
+inline Eigen::VectorXd random_joint_positions(std::mt19937& rng, const RobotModel& m) {
+  Eigen::VectorXd q(m.dof());
+  for (int i = 0; i < m.dof(); ++i) {
+    double lo = m.position_lower()(i), hi = m.position_upper()(i);
+    if (!std::isfinite(lo)) lo = -M_PI;
+    if (!std::isfinite(hi)) hi = M_PI;
+    q(i) = std::uniform_real_distribution<double>(lo, hi)(rng);
+  }
+  return q;
+}
+
+/// The axial vector of the skew-symmetric part of s.
+inline Eigen::Vector3d vee(const Eigen::Matrix3d& s) {
+  return 0.5 * Eigen::Vector3d(s(2, 1) - s(1, 2), s(0, 2) - s(2, 0), s(1, 0) - s(0, 1));
+}
 
 /// robots/<name>.urdf of the source tree.
 inline std::string robot_path(const std::string& name) {

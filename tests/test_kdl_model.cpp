@@ -21,31 +21,12 @@ namespace hitrack {
 namespace {
 
 using test::expect_message;
+using test::max_abs;
+using test::random_joint_positions;
+using test::random_vector;
 using test::robot_path;
+using test::vee;
 using test::write_temp;
-
-Eigen::VectorXd random_state(std::mt19937& rng, const RobotModel& m) {
-  Eigen::VectorXd q(m.dof());
-  for (int i = 0; i < m.dof(); ++i) {
-    double lo = m.position_lower()(i), hi = m.position_upper()(i);
-    if (!std::isfinite(lo)) lo = -M_PI;
-    if (!std::isfinite(hi)) hi = M_PI;
-    q(i) = std::uniform_real_distribution<double>(lo, hi)(rng);
-  }
-  return q;
-}
-
-Eigen::VectorXd random_velocity(std::mt19937& rng, int n, double range = 2.0) {
-  Eigen::VectorXd v(n);
-  for (int i = 0; i < n; ++i) v(i) = std::uniform_real_distribution<double>(-range, range)(rng);
-  return v;
-}
-
-double max_abs(const Eigen::MatrixXd& a) { return a.size() ? a.cwiseAbs().maxCoeff() : 0.0; }
-
-Eigen::Vector3d vee(const Eigen::Matrix3d& s) {
-  return 0.5 * Eigen::Vector3d(s(2, 1) - s(1, 2), s(0, 2) - s(2, 0), s(1, 0) - s(0, 1));
-}
 
 // A three-joint test robot with what the project's files lack: a prismatic
 // joint, joint origins with general rpy, an inertial frame rotated against its
@@ -139,7 +120,8 @@ TEST_P(EachRobot, PassivityAndChristoffelSymmetry) {
   std::mt19937 rng(7);
   const int n = m->dof();
   for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::VectorXd q = random_state(rng, *m), qd = random_velocity(rng, n);
+    const Eigen::VectorXd q = random_joint_positions(rng, *m),
+                          qd = random_vector(rng, n, -2.0, 2.0);
     const double h = 1e-6;
     m->update(q + h * qd, qd);
     const Eigen::MatrixXd Mp = m->inertia();
@@ -154,7 +136,7 @@ TEST_P(EachRobot, PassivityAndChristoffelSymmetry) {
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m->inertia()).eigenvalues().minCoeff(),
               0.0);
 
-    const Eigen::VectorXd w = random_velocity(rng, n);
+    const Eigen::VectorXd w = random_vector(rng, n, -2.0, 2.0);
     m->update(q, w);
     const Eigen::VectorXd Cw_v = m->coriolis() * qd;
     m->update(q, qd);
@@ -185,7 +167,7 @@ TEST_P(EachRobot, GravityIsTheGradientOfThePotential) {
   };
   std::mt19937 rng(3);
   for (int trial = 0; trial < 10; ++trial) {
-    const Eigen::VectorXd q = random_state(rng, tilted);
+    const Eigen::VectorXd q = random_joint_positions(rng, tilted);
     Eigen::VectorXd grad(q.size());
     for (int i = 0; i < q.size(); ++i) {
       Eigen::VectorXd e = Eigen::VectorXd::Zero(q.size());
@@ -206,7 +188,8 @@ TEST_P(EachRobot, FrameJacobiansAndDerivativesMatchFiniteDifferences) {
   const int n = m->dof();
   const double h = 1e-6;
   for (int trial = 0; trial < 10; ++trial) {
-    const Eigen::VectorXd q = random_state(rng, *m), qd = random_velocity(rng, n);
+    const Eigen::VectorXd q = random_joint_positions(rng, *m),
+                          qd = random_vector(rng, n, -2.0, 2.0);
     std::vector<FrameKinematics> plus, minus, now;
     m->update(q + h * qd, qd);
     for (int f = 0; f < m->frame_count(); ++f) plus.push_back(m->frame(f));
@@ -233,7 +216,8 @@ TEST_P(EachRobot, UpdateAllocatesNothing) {
   auto m = load();
   m->request_frame(m->find_frame("ee"));
   std::mt19937 rng(5);
-  const Eigen::VectorXd q = random_state(rng, *m), qd = random_velocity(rng, m->dof());
+  const Eigen::VectorXd q = random_joint_positions(rng, *m),
+                        qd = random_vector(rng, m->dof(), -2.0, 2.0);
   m->update(q, qd);  // warm-up
   g_allocations = 0;
   g_counting = true;
@@ -254,7 +238,8 @@ TEST_P(EachRobot, CloneComputesTheSameAndIsIndependent) {
   auto m = load();
   auto c = m->clone();
   std::mt19937 rng(9);
-  const Eigen::VectorXd q = random_state(rng, *m), qd = random_velocity(rng, m->dof());
+  const Eigen::VectorXd q = random_joint_positions(rng, *m),
+                        qd = random_vector(rng, m->dof(), -2.0, 2.0);
   m->update(q, qd);
   c->update(q, qd);
   EXPECT_EQ(max_abs(m->inertia() - c->inertia()), 0.0);
@@ -368,7 +353,7 @@ TEST(KdlModel, FixedLinksOffTheChainAreFramesAndTheirMassIsLumped) {
 
   std::mt19937 rng(2);
   for (int trial = 0; trial < 5; ++trial) {
-    const Eigen::VectorXd q = random_state(rng, m), qd = random_velocity(rng, 3);
+    const Eigen::VectorXd q = random_joint_positions(rng, m), qd = random_vector(rng, 3, -2.0, 2.0);
     m.update(q, qd);
     single.update(q, qd);
     EXPECT_LT(max_abs(m.inertia() - single.inertia()), 1e-12);
@@ -492,7 +477,8 @@ TEST(KdlModel, Planar2rEqualsTheClosedFormPlanarArm) {
   }
   std::mt19937 rng(4);
   for (int trial = 0; trial < 100; ++trial) {
-    const Eigen::VectorXd q = random_velocity(rng, 2, M_PI), qd = random_velocity(rng, 2, 3.0);
+    const Eigen::VectorXd q = random_vector(rng, 2, -M_PI, M_PI),
+                          qd = random_vector(rng, 2, -3.0, 3.0);
     closed.update(q, qd);
     urdf.update(q, qd);
     EXPECT_LT(max_abs(closed.inertia() - urdf.inertia()), 1e-12);

@@ -18,6 +18,7 @@ namespace hitrack {
 namespace {
 
 using test::expect_message;
+using test::max_abs;
 using test::robot_path;
 using test::write_temp;
 
@@ -25,8 +26,6 @@ std::string read(const std::string& path) {
   std::ifstream in(path);
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
-
-double max_abs(const Eigen::MatrixXd& a) { return a.size() ? a.cwiseAbs().maxCoeff() : 0.0; }
 
 // A torque that changes every step, the same for both plants.
 Eigen::VectorXd torque(int n, int step) {

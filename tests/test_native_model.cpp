@@ -27,36 +27,17 @@ namespace hitrack {
 namespace {
 
 using test::expect_message;
+using test::max_abs;
+using test::random_joint_positions;
+using test::random_vector;
 using test::robot_path;
+using test::vee;
 using test::write_temp;
-
-Eigen::VectorXd random_position(std::mt19937& rng, const RobotModel& m) {
-  Eigen::VectorXd q(m.dof());
-  for (int i = 0; i < m.dof(); ++i) {
-    double lo = m.position_lower()(i), hi = m.position_upper()(i);
-    if (!std::isfinite(lo)) lo = -M_PI;
-    if (!std::isfinite(hi)) hi = M_PI;
-    q(i) = std::uniform_real_distribution<double>(lo, hi)(rng);
-  }
-  return q;
-}
-
-Eigen::VectorXd random_vector(std::mt19937& rng, int n, double range = 2.0) {
-  Eigen::VectorXd v(n);
-  for (int i = 0; i < n; ++i) v(i) = std::uniform_real_distribution<double>(-range, range)(rng);
-  return v;
-}
 
 // ‖a − b‖_F / max(‖a‖_F, ‖b‖_F, floor): relative, except for quantities that
 // vanish on both sides (g of a horizontal arm, J̇ of the base).
 double relative_error(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double floor = 1e-6) {
   return (a - b).norm() / std::max({a.norm(), b.norm(), floor});
-}
-
-double max_abs(const Eigen::MatrixXd& a) { return a.size() ? a.cwiseAbs().maxCoeff() : 0.0; }
-
-Eigen::Vector3d vee(const Eigen::Matrix3d& s) {
-  return 0.5 * Eigen::Vector3d(s(2, 1) - s(1, 2), s(0, 2) - s(2, 0), s(1, 0) - s(0, 1));
 }
 
 // A test chain with what the project's robots lack: a fixed link between the
@@ -174,7 +155,8 @@ TEST_P(EachRobot, EqualsTheKdlModel) {
   const int n = native->dof();
   double worst_dynamics = 0.0, worst_frames = 0.0;
   for (int trial = 0; trial < 50; ++trial) {
-    const Eigen::VectorXd q = random_position(rng, *native), qd = random_vector(rng, n);
+    const Eigen::VectorXd q = random_joint_positions(rng, *native),
+                          qd = random_vector(rng, n, -2.0, 2.0);
     native->update(q, qd);
     kdl->update(q, qd);
     SCOPED_TRACE("trial " + std::to_string(trial));
@@ -208,7 +190,8 @@ TEST_P(EachRobot, EqualsMujoco) {
   double worst_dynamics = 0.0, worst_frames = 0.0;
   int bodies_compared = 0;
   for (int trial = 0; trial < 30; ++trial) {
-    const Eigen::VectorXd q = random_position(rng, *native), qd = random_vector(rng, n);
+    const Eigen::VectorXd q = random_joint_positions(rng, *native),
+                          qd = random_vector(rng, n, -2.0, 2.0);
     native->update(q, qd);
     mujoco.evaluate(q, qd);
     SCOPED_TRACE("trial " + std::to_string(trial));
@@ -242,7 +225,8 @@ TEST_P(EachRobot, PassivityAndChristoffelSymmetry) {
   const int n = native->dof();
   const double h = 1e-6;
   for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::VectorXd q = random_position(rng, *native), qd = random_vector(rng, n);
+    const Eigen::VectorXd q = random_joint_positions(rng, *native),
+                          qd = random_vector(rng, n, -2.0, 2.0);
     native->update(q + h * qd, qd);
     const Eigen::MatrixXd m_plus = native->inertia();
     native->update(q - h * qd, qd);
@@ -256,7 +240,7 @@ TEST_P(EachRobot, PassivityAndChristoffelSymmetry) {
     EXPECT_GT(
         Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(native->inertia()).eigenvalues().minCoeff(),
         0.0);
-    const Eigen::VectorXd w = random_vector(rng, n);
+    const Eigen::VectorXd w = random_vector(rng, n, -2.0, 2.0);
     native->update(q, w);
     const Eigen::VectorXd cw_v = native->coriolis() * qd;
     native->update(q, qd);
@@ -281,7 +265,7 @@ TEST_P(EachRobot, GravityIsTheGradientOfThePotential) {
     return v;
   };
   for (int trial = 0; trial < 10; ++trial) {
-    const Eigen::VectorXd q = random_position(rng, *native);
+    const Eigen::VectorXd q = random_joint_positions(rng, *native);
     Eigen::VectorXd gradient(n);
     for (int i = 0; i < n; ++i) {
       Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
@@ -299,7 +283,8 @@ TEST_P(EachRobot, JacobiansAndTheirDerivativesMatchFiniteDifferences) {
   const int n = native->dof();
   const double h = 1e-6;
   for (int trial = 0; trial < 10; ++trial) {
-    const Eigen::VectorXd q = random_position(rng, *native), qd = random_vector(rng, n);
+    const Eigen::VectorXd q = random_joint_positions(rng, *native),
+                          qd = random_vector(rng, n, -2.0, 2.0);
     std::vector<FrameKinematics> plus, minus, now;
     native->update(q + h * qd, qd);
     for (int f = 0; f < native->frame_count(); ++f) plus.push_back(native->frame(f));
@@ -324,7 +309,8 @@ TEST_P(EachRobot, JacobiansAndTheirDerivativesMatchFiniteDifferences) {
 
 TEST_P(EachRobot, UpdateAllocatesNothing) {
   std::mt19937 rng(5);
-  const Eigen::VectorXd q = random_position(rng, *native), qd = random_vector(rng, native->dof());
+  const Eigen::VectorXd q = random_joint_positions(rng, *native),
+                        qd = random_vector(rng, native->dof(), -2.0, 2.0);
   native->update(q, qd);
   g_allocations = 0;
   g_counting = true;
@@ -341,7 +327,8 @@ TEST_P(EachRobot, UpdateAllocatesNothing) {
 TEST_P(EachRobot, CloneComputesTheSameAndIsIndependent) {
   auto copy = native->clone();
   std::mt19937 rng(9);
-  const Eigen::VectorXd q = random_position(rng, *native), qd = random_vector(rng, native->dof());
+  const Eigen::VectorXd q = random_joint_positions(rng, *native),
+                        qd = random_vector(rng, native->dof(), -2.0, 2.0);
   native->update(q, qd);
   copy->update(q, qd);
   EXPECT_EQ(max_abs(native->inertia() - copy->inertia()), 0.0);
@@ -369,7 +356,8 @@ TEST(NativeModel, Planar2rEqualsTheClosedFormPlanarArm) {
   }
   std::mt19937 rng(4);
   for (int trial = 0; trial < 100; ++trial) {
-    const Eigen::VectorXd q = random_vector(rng, 2, M_PI), qd = random_vector(rng, 2, 3.0);
+    const Eigen::VectorXd q = random_vector(rng, 2, -M_PI, M_PI),
+                          qd = random_vector(rng, 2, -3.0, 3.0);
     closed.update(q, qd);
     urdf.update(q, qd);
     EXPECT_LT(max_abs(closed.inertia() - urdf.inertia()), 1e-12);
