@@ -91,6 +91,10 @@ class TrackingController {
                      std::vector<StackEntry> stack,
                      std::unique_ptr<TaskSpaceDecomposition> decomposition, ControlLaw law);
 
+  /// Not copyable or movable: the law's inputs point into this object.
+  TrackingController(const TrackingController&) = delete;
+  TrackingController& operator=(const TrackingController&) = delete;
+
   /// One control step at time t and state (q, q̇); writes τ (size n).
   /// Real-time safe: no allocation, no throw.
   StepStatus step(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -120,6 +124,8 @@ class TrackingController {
   Eigen::MatrixXd J_, Jdot_;                  // m×n
   Eigen::MatrixXd nn_;                        // n×n (Ṁ)
   std::unique_ptr<TrackingLaw> tracking_law_;  // (20) or (22)
+  LawInputs law_inputs_;                        // pointers into model_, J_, diag_
+  LawOutputs law_outputs_;
   Eigen::VectorXd tau_last_;                   // n
 };
 

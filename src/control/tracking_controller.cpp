@@ -115,6 +115,16 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
   Jdot_.setZero(m, n);
   nn_.setZero(n, n);
   tracking_law_ = std::make_unique<TrackingLaw>(n, L, law_gains, law_);
+  // the law reads and writes buffers owned here and by the model, sized once
+  law_inputs_.M = &model_->inertia();
+  law_inputs_.C = &model_->coriolis();
+  law_inputs_.g = &model_->gravity();
+  law_inputs_.qd = &model_->qd();
+  law_inputs_.J = &J_;
+  law_inputs_.xd_d = &diag_.xd_desired;
+  law_inputs_.xdd_d = &diag_.xdd_desired;
+  law_inputs_.error = &diag_.error;
+  law_outputs_ = {&diag_.v, &diag_.v_r, &diag_.s, &diag_.tau};
   tau_last_.setZero(n);
   for (Eigen::VectorXd* v : {&diag_.x, &diag_.x_desired, &diag_.xd_desired, &diag_.xdd_desired,
                              &diag_.error, &diag_.v, &diag_.v_r, &diag_.s})
@@ -169,16 +179,7 @@ StepStatus TrackingController::step(double t, const Eigen::Ref<const Eigen::Vect
   if (!exists) return finish(StepStatus::singular);
 
   // decomposition → law
-  LawInputs in;
-  in.M = &model_->inertia();
-  in.C = &model_->coriolis();
-  in.g = &model_->gravity();
-  in.qd = &model_->qd();
-  in.J = &J_;
-  in.xd_d = &diag_.xd_desired;
-  in.xdd_d = &diag_.xdd_desired;
-  in.error = &diag_.error;
-  tracking_law_->evaluate(d, in, {&diag_.v, &diag_.v_r, &diag_.s, &diag_.tau});
+  tracking_law_->evaluate(d, law_inputs_, law_outputs_);
   if (!diag_.tau.allFinite()) return finish(StepStatus::non_finite_output);
   return finish(d.total_rank < model_->dof() ? StepStatus::degraded : StepStatus::ok);
 }
