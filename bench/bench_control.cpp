@@ -172,10 +172,11 @@ void task_phase(benchmark::State& state, const std::string& scenario, int what) 
   label(state, r);
 }
 
-void hierarchy_phase(benchmark::State& state, const std::string& scenario) {
+void hierarchy_phase(benchmark::State& state, const std::string& scenario,
+                     hitrack::Hierarchy::Kernel kernel) {
   const Recorded& r = recorded(scenario);
   const int n = static_cast<int>(r.q.front().size());
-  hitrack::Hierarchy h(n, hitrack::StackLayout(r.dims), r.threshold);
+  hitrack::Hierarchy h(n, hitrack::StackLayout(r.dims), r.threshold, kernel);
   // how many tasks per step get an eigenproblem (the others are skipped:
   // Proposition 3 or gated off)
   long decomposed = 0;
@@ -191,6 +192,7 @@ void hierarchy_phase(benchmark::State& state, const std::string& scenario) {
   }
   label(state, r);
   state.counters["decomposed_per_step"] = static_cast<double>(decomposed) / r.t.size();
+  state.counters["compiled_n"] = h.compiled_dof();
 }
 
 // The per-task eigenproblem of the hierarchy: TruncatedGramPinv of an m_i×m_i
@@ -265,7 +267,14 @@ const bool registered = [] {
                                  [name](benchmark::State& st) { task_phase(st, name, 2); })
         ->UseManualTime();
     benchmark::RegisterBenchmark((prefix + "/hierarchy").c_str(),
-                                 [name](benchmark::State& st) { hierarchy_phase(st, name); });
+                                 [name](benchmark::State& st) {
+                                   hierarchy_phase(st, name, hitrack::Hierarchy::Kernel::automatic);
+                                 });
+    // the same with the run-time-size kernel (no difference where n has none)
+    benchmark::RegisterBenchmark((prefix + "/hierarchy_dynamic").c_str(),
+                                 [name](benchmark::State& st) {
+                                   hierarchy_phase(st, name, hitrack::Hierarchy::Kernel::dynamic);
+                                 });
     benchmark::RegisterBenchmark((prefix + "/law").c_str(),
                                  [name](benchmark::State& st) { law_phase(st, name); })
         ->UseManualTime();

@@ -25,6 +25,7 @@ class SvdHierarchy final : public TaskSpaceDecomposition {
     S_.setZero(n, n);
     X_.setZero(n, n);
     nn_.setZero(n, n);
+    jbar_dot_.setZero(layout_.total, n);
     P_.assign(r + 1, Eigen::MatrixXd::Zero(n, n));
     Pdot_.assign(r + 1, Eigen::MatrixXd::Zero(n, n));
     P_[0].setIdentity();
@@ -45,6 +46,8 @@ class SvdHierarchy final : public TaskSpaceDecomposition {
 
   const Eigen::MatrixXd& projector(int i) const { return P_[i]; }
   const Eigen::MatrixXd& projector_dot(int i) const { return Pdot_[i]; }
+  /// d(J̄) of the truncated J̄ (not part of StackDecomposition)
+  const Eigen::MatrixXd& jbar_dot() const { return jbar_dot_; }
 
  private:
   double threshold_;
@@ -54,6 +57,7 @@ class SvdHierarchy final : public TaskSpaceDecomposition {
   std::vector<TruncatedPinv> pinv_;
   std::vector<Eigen::MatrixXd> B_, Bdot_, Bp_, Bpd_;
   Eigen::MatrixXd nn_;
+  Eigen::MatrixXd jbar_dot_;  // m×n
 };
 
 inline bool SvdHierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
@@ -80,7 +84,7 @@ inline bool SvdHierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
   for (int i = 0; i < r; ++i) {
     const int o = layout_.offsets[i], mi = layout_.dims[i];
     auto jbar = out.jbar.middleRows(o, mi);
-    auto jbar_dot = out.jbar_dot.middleRows(o, mi);
+    auto jbar_dot = jbar_dot_.middleRows(o, mi);
     auto pinv = out.jbar_pinv.middleCols(o, mi);
     auto pinv_dot = out.jbar_pinv_dot.middleCols(o, mi);
     const Eigen::MatrixXd& P = P_[i];

@@ -126,14 +126,16 @@ TEST(Allocation, ReferencesSharingOneJointTrajectoryAllocateNothing) {
   EXPECT_EQ(shared->computed_evaluations(), 4500);
 }
 
-// The hierarchy and the law at sizes the robot stacks do not reach, on random
-// matrices, for both laws: n = 12 and 20, the Jacobi-SVD path of a 12-row task
-// with 20 DoF free, the factor path of the joint tasks, Eigen's GEMM branch of
-// the products.
-TEST(Allocation, LargeStacksAllocateNothing) {
+// The hierarchy and the law on random matrices, for both laws: n = 12 and 20
+// (sizes the robot stacks do not reach: the Jacobi-SVD path of a 12-row task
+// with 20 DoF free, Eigen's GEMM branch of the products) and n = 7, 6 (the
+// hierarchy kernels compiled for those n); the factor path of the joint task
+// in each.
+TEST(Allocation, StacksOfEverySizeClassAllocateNothing) {
   std::mt19937 rng(31);
   for (const auto& [n, dims] :
-       std::vector<std::pair<int, std::vector<int>>>{{12, {3, 4, 12}}, {20, {12, 20}}}) {
+       std::vector<std::pair<int, std::vector<int>>>{
+           {12, {3, 4, 12}}, {20, {12, 20}}, {7, {3, 2, 7}}, {6, {3, 2, 6}}}) {
     const StackLayout layout(dims);
     const int m = layout.total;
     const Eigen::MatrixXd G = random_matrix(rng, n, n), S = random_matrix(rng, n, n);
@@ -171,6 +173,7 @@ TEST(Allocation, LargeStacksAllocateNothing) {
     EXPECT_EQ(g_allocations, 0) << "n = " << n;
     EXPECT_TRUE(tau.allFinite());
     EXPECT_EQ(h.factored_tasks(), 1) << "the joint task takes the factor path";
+    EXPECT_EQ(h.compiled_dof(), n <= 7 ? n : -1) << "n = 6, 7 run the kernels compiled for them";
   }
 }
 

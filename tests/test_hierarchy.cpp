@@ -218,7 +218,9 @@ TEST(Hierarchy, DerivativesMatchCentralDifferencesAtFixedRank) {
     const StackDecomposition &c = hc.result(), &p = hp.result(), &m = hm.result();
     auto fd = [&](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b) / (2 * h); };
     auto scale = [](const Eigen::MatrixXd& a) { return std::max(1.0, max_abs(a)); };
-    EXPECT_LT(max_abs(c.jbar_dot - fd(p.jbar, m.jbar)), 2e-6 * scale(c.jbar_dot));
+    Eigen::MatrixXd jbar_dot(s.layout.total, n);
+    hc.jbar_dot(jbar_dot);
+    EXPECT_LT(max_abs(jbar_dot - fd(p.jbar, m.jbar)), 2e-6 * scale(jbar_dot));
     EXPECT_LT(max_abs(c.jbar_pinv_dot - fd(p.jbar_pinv, m.jbar_pinv)),
               2e-6 * scale(c.jbar_pinv_dot));
     EXPECT_LT(max_abs(c.T_dot - fd(p.T, m.T)), 2e-6 * scale(c.T_dot));
@@ -238,7 +240,7 @@ TEST(Hierarchy, DerivativesMatchCentralDifferencesAtFixedRank) {
 // configurations (the two round-off floors differ).
 TEST(Hierarchy, AgreesWithTheSvdTranscription) {
   std::mt19937 rng(23);
-  int compared = 0, truncated = 0, skipped_tasks = 0, factored_tasks = 0;
+  int compared = 0, truncated = 0, skipped_tasks = 0, factored_tasks = 0, compiled = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const int n = 2 + trial % 6;
     RandomStack s = random_stack(rng, n);
@@ -247,49 +249,63 @@ TEST(Hierarchy, AgreesWithTheSvdTranscription) {
     if (eps == 0.0 && kind == Kind::singular) continue;
     const Eigen::VectorXd q = random_configuration(rng, n, kind), qd = random_vector(rng, n, -1, 1);
     Evaluated e = evaluate(s, q, qd);
-    Hierarchy fast(n, s.layout, eps);
     SvdHierarchy ref(n, s.layout, eps);
-    ASSERT_TRUE(fast.compute(e.M, e.Mdot, e.J, e.Jdot));
     ASSERT_TRUE(ref.compute(e.M, e.Mdot, e.J, e.Jdot));
-    const StackDecomposition &a = fast.result(), &b = ref.result();
+    const StackDecomposition& b = ref.result();
     bool near = false;
     for (int i = 0; i < s.layout.count(); ++i)
       near |= std::abs(b.smallest_retained[i] - eps) < 1e-6 ||
               std::abs(b.largest_discarded[i] - eps) < 1e-6;
     if (near) continue;
     ++compared;
-    ASSERT_EQ(a.ranks, b.ranks) << "trial " << trial;
-    EXPECT_EQ(a.total_rank, b.total_rank);
-    auto close = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
-      return max_abs(x - y) <= 1e-9 * std::max(1.0, max_abs(y));
-    };
-    EXPECT_TRUE(close(a.jbar, b.jbar)) << "J̄, trial " << trial;
-    EXPECT_TRUE(close(a.jbar_dot, b.jbar_dot)) << "d(J̄), trial " << trial;
-    EXPECT_TRUE(close(a.jbar_pinv, b.jbar_pinv)) << "J̄⁺, trial " << trial;
-    EXPECT_TRUE(close(a.jbar_pinv_dot, b.jbar_pinv_dot)) << "d(J̄⁺), trial " << trial;
-    EXPECT_TRUE(close(a.T, b.T)) << "T, trial " << trial;
-    EXPECT_TRUE(close(a.T_dot, b.T_dot)) << "Ṫ, trial " << trial;
-    EXPECT_TRUE(close(a.Pi, b.Pi)) << "Π, trial " << trial;
-    EXPECT_TRUE(close(a.Pi_dot, b.Pi_dot)) << "Π̇, trial " << trial;
-    for (int i = 0; i <= s.layout.count(); ++i) {
-      EXPECT_TRUE(close(fast.projector(i), ref.projector(i))) << "P_" << i << ", trial " << trial;
-      EXPECT_TRUE(close(fast.projector_dot(i), ref.projector_dot(i)))
-          << "Ṗ_" << i << ", trial " << trial;
-    }
-    for (int i = 0; i < s.layout.count(); ++i) {
-      if (b.ranks[i] > 0) {
-        EXPECT_NEAR(a.smallest_retained[i], b.smallest_retained[i],
-                    1e-9 * std::max(1.0, b.smallest_retained[i]));
+    // both compiled forms: for n = 6, 7 `automatic` runs the kernel compiled for that n
+    for (const Hierarchy::Kernel kernel : {Hierarchy::Kernel::automatic, Hierarchy::Kernel::dynamic}) {
+      Hierarchy fast(n, s.layout, eps, kernel);
+      ASSERT_TRUE(fast.compute(e.M, e.Mdot, e.J, e.Jdot));
+      const bool fixed = kernel == Hierarchy::Kernel::automatic && (n == 6 || n == 7);
+      ASSERT_EQ(fast.compiled_dof(), fixed ? n : -1);
+      compiled += fixed;
+      const StackDecomposition& a = fast.result();
+      const std::string where = std::string(fixed ? "compiled n" : "run-time n") + ", trial " +
+                                std::to_string(trial);
+      ASSERT_EQ(a.ranks, b.ranks) << where;
+      EXPECT_EQ(a.total_rank, b.total_rank);
+      auto close = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+        return max_abs(x - y) <= 1e-9 * std::max(1.0, max_abs(y));
+      };
+      EXPECT_TRUE(close(a.jbar, b.jbar)) << "J̄, " << where;
+      Eigen::MatrixXd jbar_dot(s.layout.total, n);
+      fast.jbar_dot(jbar_dot);
+      EXPECT_TRUE(close(jbar_dot, ref.jbar_dot())) << "d(J̄), " << where;
+      EXPECT_TRUE(close(a.jbar_pinv, b.jbar_pinv)) << "J̄⁺, " << where;
+      EXPECT_TRUE(close(a.jbar_pinv_dot, b.jbar_pinv_dot)) << "d(J̄⁺), " << where;
+      EXPECT_TRUE(close(a.T, b.T)) << "T, " << where;
+      EXPECT_TRUE(close(a.T_dot, b.T_dot)) << "Ṫ, " << where;
+      EXPECT_TRUE(close(a.Pi, b.Pi)) << "Π, " << where;
+      EXPECT_TRUE(close(a.Pi_dot, b.Pi_dot)) << "Π̇, " << where;
+      for (int i = 0; i <= s.layout.count(); ++i) {
+        EXPECT_TRUE(close(fast.projector(i), ref.projector(i))) << "P_" << i << ", " << where;
+        EXPECT_TRUE(close(fast.projector_dot(i), ref.projector_dot(i)))
+            << "Ṗ_" << i << ", " << where;
       }
-      if (b.largest_discarded[i] > 1e-6) {
-        ++truncated;
-        EXPECT_NEAR(a.largest_discarded[i], b.largest_discarded[i], 1e-9);
+      for (int i = 0; i < s.layout.count(); ++i) {
+        if (b.ranks[i] > 0) {
+          EXPECT_NEAR(a.smallest_retained[i], b.smallest_retained[i],
+                      1e-9 * std::max(1.0, b.smallest_retained[i]));
+        }
+        if (b.largest_discarded[i] > 1e-6) {
+          truncated += kernel == Hierarchy::Kernel::dynamic;
+          EXPECT_NEAR(a.largest_discarded[i], b.largest_discarded[i], 1e-9);
+        }
+      }
+      if (kernel == Hierarchy::Kernel::dynamic) {
+        skipped_tasks += s.layout.count() - fast.decomposed_tasks();
+        factored_tasks += fast.factored_tasks();
       }
     }
-    skipped_tasks += s.layout.count() - fast.decomposed_tasks();
-    factored_tasks += fast.factored_tasks();
   }
   EXPECT_GT(compared, 200);
+  EXPECT_GT(compiled, 40) << "the kernels compiled for n = 6, 7 must be compared";
   EXPECT_GT(truncated, 20) << "discarded singular values in (1e-6, ε] must occur";
   EXPECT_GT(skipped_tasks, 50) << "Proposition-3 skips must occur";
   EXPECT_GT(factored_tasks, 50) << "tasks with more rows than freedom left must occur";
@@ -321,7 +337,9 @@ TEST(Hierarchy, AgreesWithTheSvdTranscriptionOnLargeRandomStacks) {
       return max_abs(x - y) <= 1e-9 * std::max(1.0, max_abs(y));
     };
     EXPECT_TRUE(close(a.jbar, b.jbar)) << n;
-    EXPECT_TRUE(close(a.jbar_dot, b.jbar_dot)) << n;
+    Eigen::MatrixXd jbar_dot(layout.total, n);
+    fast.jbar_dot(jbar_dot);
+    EXPECT_TRUE(close(jbar_dot, ref.jbar_dot())) << n;
     EXPECT_TRUE(close(a.jbar_pinv, b.jbar_pinv)) << n;
     EXPECT_TRUE(close(a.jbar_pinv_dot, b.jbar_pinv_dot)) << n;
     EXPECT_TRUE(close(a.T_dot, b.T_dot)) << n;

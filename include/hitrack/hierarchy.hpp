@@ -38,20 +38,29 @@
 // freedom (typically the final joint task, m_i = n, d ≪ n) gets its spectrum
 // from the d×d matrix (B_i Z)ᵀ(B_i Z) instead of the m_i×m_i K_i.
 
-#include <vector>
+#include <memory>
 
-#include <Eigen/Cholesky>
-
-#include "hitrack/math/truncated_gram_pinv.hpp"
 #include "hitrack/stack_decomposition.hpp"
 
 namespace hitrack {
 
+namespace detail {
+class HierarchyKernelBase;
+}
+
 class Hierarchy final : public TaskSpaceDecomposition {
  public:
+  /// Which compiled form of the computation runs (both compute the same
+  /// thing): `automatic` takes one compiled for the robot's n where the
+  /// library has it (n = 6, 7), about twice as fast at these sizes, and the
+  /// run-time-size one otherwise; `dynamic` always the latter (to compare them).
+  enum class Kernel { automatic, dynamic };
+
   /// `threshold` is ε (≥ 0). Throws std::invalid_argument for dof < 1, an empty
   /// stack, a task of dimension < 1 or a negative threshold.
-  Hierarchy(int dof, StackLayout layout, double threshold = 0.05);
+  Hierarchy(int dof, StackLayout layout, double threshold = 0.05,
+            Kernel kernel = Kernel::automatic);
+  ~Hierarchy() override;
 
   /// Ṁ must be symmetric (it is C + Cᵀ); the whole matrix is read, while only
   /// the lower triangle of M is (Cholesky).
@@ -65,27 +74,22 @@ class Hierarchy final : public TaskSpaceDecomposition {
   /// compute(). For inspection and tests: these build n×n matrices.
   Eigen::MatrixXd projector(int i) const;
   Eigen::MatrixXd projector_dot(int i) const;
+  /// d(J̄)/dt (m×n, of the truncated J̄ in result()) at the last compute(),
+  /// written into `out`. Formed on request: no control law needs it, and it
+  /// would be an eighth of a step. Allocates nothing.
+  void jbar_dot(Eigen::Ref<Eigen::MatrixXd> out) const;
   /// Number of tasks the last compute() decomposed (the others were skipped:
   /// no DoF left (Proposition 3) or an exactly zero Jacobian).
-  int decomposed_tasks() const { return decomposed_; }
+  int decomposed_tasks() const;
   /// How many of those took their spectrum from the d×d factor problem.
-  int factored_tasks() const { return factored_; }
+  int factored_tasks() const;
+  /// The n the running kernel was compiled for, or -1 (Eigen::Dynamic) for
+  /// the run-time-size kernel.
+  int compiled_dof() const;
 
  private:
-  void clear_task(int i);
-  void remove_from_basis(const TruncatedGramPinv& g, const Eigen::MatrixXd& Y, int rank, int free);
-
   double threshold_;
-  int decomposed_ = 0, factored_ = 0;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
-  Eigen::MatrixXd R_, Rinv_, Rinv_dot_, X_, nn_;  // n×n
-  Eigen::MatrixXd Z_, C_;                          // n×n: basis of range(Q) (right columns), scratch
-  Eigen::MatrixXd A_;                              // max m_i × n: B_i Z
-  Eigen::VectorXd householder_workspace_;          // n
-  std::vector<Eigen::MatrixXd> Q_, Qdot_;          // r+1 of n×n (weighted projectors)
-  std::vector<TruncatedGramPinv> gram_;            // one per task, m_i×m_i
-  // per task: m_i×n (B, Ḃ), n×m_i (Y, Ẏ, Y K⁺, its derivative), m_i×m_i (K, K̇, K⁺, d(K⁺))
-  std::vector<Eigen::MatrixXd> B_, Bdot_, Y_, Ydot_, W_, Wdot_, K_, Kdot_, Kp_, Kpdot_;
+  std::unique_ptr<detail::HierarchyKernelBase> kernel_;
 };
 
 }  // namespace hitrack

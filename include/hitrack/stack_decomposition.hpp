@@ -7,7 +7,8 @@
 //   J̄⁺    n×m   [J̄_1⁺ … J̄_r⁺], the WMPI of J̄ with weights (E, M)         (13)
 //   T     m×m   lower block-triangular, T_ij = J_i J̄_j⁺ (i > j), T_ii = E  (15)
 //   Π     m×m   J̄ J̄⁺ = diag(J̄_i J̄_i⁺), the projector of Proposition 5
-// and the exact time derivatives of J̄, J̄⁺, T and Π along the current motion.
+// and the exact time derivatives of J̄⁺, T and Π along the current motion (what
+// the control laws need; Hierarchy::jbar_dot() gives d(J̄) on request).
 
 #include <vector>
 
@@ -16,7 +17,7 @@
 namespace hitrack {
 
 struct StackDecomposition {
-  Eigen::MatrixXd jbar, jbar_dot;            // m×n
+  Eigen::MatrixXd jbar;                      // m×n
   Eigen::MatrixXd jbar_pinv, jbar_pinv_dot;  // n×m
   Eigen::MatrixXd T, T_dot;                  // m×m
   Eigen::MatrixXd Pi, Pi_dot;                // m×m

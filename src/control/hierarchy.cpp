@@ -1,225 +1,35 @@
 #include "hitrack/hierarchy.hpp"
 
-#include "hitrack/math/small_products.hpp"
-
-#include <algorithm>
-#include <cmath>
-#include <limits>
 #include <stdexcept>
+#include <string>
+
+#include "hierarchy_kernel.hpp"
 
 namespace hitrack {
 
-Hierarchy::Hierarchy(int dof, StackLayout layout, double threshold)
-    : TaskSpaceDecomposition(dof, std::move(layout)), threshold_(threshold), llt_(dof) {
+Hierarchy::Hierarchy(int dof, StackLayout layout, double threshold, Kernel kernel)
+    : TaskSpaceDecomposition(dof, std::move(layout)), threshold_(threshold) {
   if (!(threshold >= 0.0))
     throw std::invalid_argument("the SVD threshold must be >= 0, got " + std::to_string(threshold));
-  const int n = dof, r = layout_.count();
-  for (Eigen::MatrixXd* A : {&R_, &Rinv_, &Rinv_dot_, &X_, &nn_, &Z_, &C_}) A->setZero(n, n);
-  A_.setZero(*std::max_element(layout_.dims.begin(), layout_.dims.end()), n);
-  householder_workspace_.setZero(n);
-  R_.setIdentity();
-  Rinv_.setIdentity();
-  Q_.assign(r + 1, Eigen::MatrixXd::Zero(n, n));
-  Qdot_.assign(r + 1, Eigen::MatrixXd::Zero(n, n));
-  Q_[0].setIdentity();
-  for (int i = 0; i < r; ++i) {
-    const int mi = layout_.dims[i];
-    gram_.emplace_back(mi);
-    for (auto* v : {&B_, &Bdot_}) v->emplace_back(Eigen::MatrixXd::Zero(mi, n));
-    for (auto* v : {&Y_, &Ydot_, &W_, &Wdot_}) v->emplace_back(Eigen::MatrixXd::Zero(n, mi));
-    for (auto* v : {&K_, &Kdot_, &Kp_, &Kpdot_}) v->emplace_back(Eigen::MatrixXd::Zero(mi, mi));
-  }
+  kernel_ = detail::make_hierarchy_kernel(dof_, layout_, threshold, kernel == Kernel::automatic);
 }
 
-void Hierarchy::clear_task(int i) {
-  StackDecomposition& out = result_;
-  const int o = layout_.offsets[i], mi = layout_.dims[i];
-  out.jbar.middleRows(o, mi).setZero();
-  out.jbar_dot.middleRows(o, mi).setZero();
-  out.jbar_pinv.middleCols(o, mi).setZero();
-  out.jbar_pinv_dot.middleCols(o, mi).setZero();
-  out.Pi.block(o, o, mi, mi).setZero();
-  out.Pi_dot.block(o, o, mi, mi).setZero();
-  out.ranks[i] = 0;
-  out.smallest_retained[i] = std::numeric_limits<double>::infinity();
-  out.largest_discarded[i] = 0.0;
-  Q_[i + 1] = Q_[i];
-  Qdot_[i + 1] = Qdot_[i];
-}
+Hierarchy::~Hierarchy() = default;
 
 bool Hierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
                         const Eigen::Ref<const Eigen::MatrixXd>& Mdot,
                         const Eigen::Ref<const Eigen::MatrixXd>& J,
                         const Eigen::Ref<const Eigen::MatrixXd>& Jdot) {
-  const int n = dof_, r = layout_.count();
-  StackDecomposition& out = result_;
-
-  // M = RᵀR; R⁻¹; X = Ṙ R⁻¹ = Φ(R⁻ᵀ Ṁ R⁻¹); d(R⁻¹) = −R⁻¹ X
-  llt_.compute(M);
-  if (llt_.info() != Eigen::Success) return false;
-  R_ = llt_.matrixU();
-  Rinv_.setIdentity();
-  llt_.matrixU().solveInPlace(Rinv_);
-  set_product(nn_, Mdot, Rinv_);
-  set_product(X_, Rinv_.transpose(), nn_);
-  X_.triangularView<Eigen::StrictlyLower>().setZero();
-  X_.diagonal() *= 0.5;
-  set_product(Rinv_dot_, Rinv_, X_);
-  Rinv_dot_ = -Rinv_dot_;
-
-  out.total_rank = 0;
-  decomposed_ = 0;
-  factored_ = 0;
-  int free = n;  // d: the columns Z_.rightCols(free) span range(Q_{i−1})
-  Z_.setIdentity();
-  for (int i = 0; i < r; ++i) {
-    const int o = layout_.offsets[i], mi = layout_.dims[i];
-    const auto Ji = J.middleRows(o, mi);
-    // Proposition 3 (the tasks above use up every DoF: Q_{i−1} = 0) and an
-    // exactly zero Jacobian (a gated-off chart) both give J̄_i = J̄_i⁺ = 0.
-    if (out.total_rank >= n || Ji.isZero(0.0)) {
-      clear_task(i);
-      continue;
-    }
-    ++decomposed_;
-    const Eigen::MatrixXd& Q = Q_[i];
-    const Eigen::MatrixXd& Qd = Qdot_[i];
-    Eigen::MatrixXd &B = B_[i], &Bd = Bdot_[i], &Y = Y_[i], &Yd = Ydot_[i];
-    Eigen::MatrixXd &K = K_[i], &Kd = Kdot_[i], &Kp = Kp_[i], &Kpd = Kpdot_[i];
-    Eigen::MatrixXd &W = W_[i], &Wd = Wdot_[i];
-
-    // B_i = J_i R⁻¹, Ḃ_i; Y_i = Q_{i−1} B_iᵀ = (J̄_i R⁻¹)ᵀ (5), Ẏ_i
-    set_product(B, Ji, Rinv_);
-    set_product(Bd, Jdot.middleRows(o, mi), Rinv_);
-    add_product(Bd, Ji, Rinv_dot_);
-    set_product(Y, Q, B.transpose());
-    set_product(Yd, Qd, B.transpose());
-    add_product(Yd, Q, Bd.transpose());
-
-    // K_i = Y_iᵀ Y_i, K̇_i; the truncation at ε² of K_i is that of J̄_i R⁻¹ at ε.
-    // Round-off floor: eigenvalues of K_i below max(m_i, n)·u·‖J_i R⁻¹‖² are
-    // indistinguishable from zero (J̄_i is pure round-off once Q_{i−1} ≈ 0).
-    set_product(Kpd, Yd.transpose(), Y);
-    Kd = Kpd + Kpd.transpose();
-    TruncatedGramPinv& g = gram_[i];
-    if (free >= 1 && free < mi && free <= TruncatedGramPinv::kSmallCapacity) {
-      auto A = A_.topLeftCorner(mi, free);  // K_i = A Aᵀ, A = B_i Z
-      set_product(A, B, Z_.rightCols(free));
-      g.decompose_factor(A);
-      ++factored_;
-    } else {
-      set_product(K, Y.transpose(), Y);
-      g.decompose(K);
-    }
-    const double largest = std::max(B.squaredNorm(), g.eigenvalues()(0));
-    const double floor = std::max(mi, n) * std::numeric_limits<double>::epsilon() * largest;
-    const int rank = g.truncate(std::max(threshold_ * threshold_, floor));
-    out.ranks[i] = rank;
-    out.smallest_retained[i] = rank > 0 ? std::sqrt(g.eigenvalues()(rank - 1))
-                                        : std::numeric_limits<double>::infinity();
-    out.largest_discarded[i] =
-        rank < mi && g.eigenvalues()(rank) > floor ? std::sqrt(g.eigenvalues()(rank)) : 0.0;
-    if (rank == 0) {  // everything truncated: as a skipped task, diagnostics kept
-      const double retained = out.smallest_retained[i], discarded = out.largest_discarded[i];
-      clear_task(i);
-      out.smallest_retained[i] = retained;
-      out.largest_discarded[i] = discarded;
-      continue;
-    }
-    out.total_rank += rank;
-    if (i + 1 < r && rank < free) remove_from_basis(g, Y, rank, free);
-    free = std::max(free - rank, 0);  // rank ≤ free up to round-off; never negative
-
-    // K_i⁺, d(K_i⁺), Π_i = K_i K_i⁺ and Π̇_i; the off-diagonal blocks of Π vanish by (10)
-    auto Pi = out.Pi.block(o, o, mi, mi);
-    auto Pi_dot = out.Pi_dot.block(o, o, mi, mi);
-    g.pinv(Kp);
-    g.projector(Pi);
-    g.derivatives(Kd, Kpd, Pi_dot);
-
-    // (J̄_i R⁻¹)⁺ = Y_i K_i⁺ and its derivative; J̄_i⁺ = R⁻¹ Y_i K_i⁺ (2)
-    set_product(W, Y, Kp);
-    set_product(Wd, Yd, Kp);
-    add_product(Wd, Y, Kpd);
-    auto pinv = out.jbar_pinv.middleCols(o, mi);
-    auto pinv_dot = out.jbar_pinv_dot.middleCols(o, mi);
-    set_product(pinv, Rinv_, W);
-    set_product(pinv_dot, Rinv_dot_, W);
-    add_product(pinv_dot, Rinv_, Wd);
-
-    // (6) in weighted coordinates: Q_i = Q_{i−1} − Y_i K_i⁺ Y_iᵀ, Q̇_i; both kept
-    // exactly symmetric
-    set_product(nn_, W, Y.transpose());
-    Q_[i + 1] = Q;
-    Q_[i + 1].noalias() -= 0.5 * (nn_ + nn_.transpose());
-    set_product(nn_, Wd, Y.transpose());
-    add_product(nn_, W, Yd.transpose());
-    Qdot_[i + 1] = Qd;
-    Qdot_[i + 1].noalias() -= 0.5 * (nn_ + nn_.transpose());
-
-    // The discarded singular values are treated as zero (Section IV-A), so the
-    // J̄_i handed on is the truncated one, Π_i J̄_i = Π_i Y_iᵀ R. With it
-    // Propositions 2 and 5 hold exactly (e.g. J̄_j J̄_i⁺ = 0, s = Π s), not only
-    // up to the discarded values; P_i, J̄_i⁺ and Π_i are the same for both.
-    // d(Π_i Y_iᵀ R) = (Π̇_i Y_iᵀ + Π_i Ẏ_iᵀ + Π_i Y_iᵀ X) R, as Ṙ = X R.
-    set_product(B, Pi, Y.transpose());
-    set_product(Bd, Pi_dot, Y.transpose());
-    add_product(Bd, Pi, Yd.transpose());
-    add_product(Bd, B, X_);
-    set_product(out.jbar.middleRows(o, mi), B, R_);
-    set_product(out.jbar_dot.middleRows(o, mi), Bd, R_);
-  }
-
-  // (15): T_ij = J_i J̄_j⁺ below the diagonal blocks, E on them, 0 above;
-  // formed block column by block column, only where J̄_j⁺ ≠ 0.
-  out.T.setIdentity();
-  out.T_dot.setZero();
-  for (int j = 0; j < r; ++j) {
-    const int o = layout_.offsets[j], mj = layout_.dims[j];
-    const int below = layout_.total - o - mj;
-    if (below == 0 || out.ranks[j] == 0) continue;
-    const auto Jb = J.bottomRows(below);
-    const auto pinv = out.jbar_pinv.middleCols(o, mj);
-    set_product(out.T.block(o + mj, o, below, mj), Jb, pinv);
-    auto Td = out.T_dot.block(o + mj, o, below, mj);
-    set_product(Td, Jdot.bottomRows(below), pinv);
-    add_product(Td, Jb, out.jbar_pinv_dot.middleCols(o, mj));
-  }
-  return true;
+  return kernel_->compute(M, Mdot, J, Jdot, result_);
 }
 
-void Hierarchy::remove_from_basis(const TruncatedGramPinv& g, const Eigen::MatrixXd& Y, int rank,
-                                  int free) {
-  // The retained directions of the task, Y_i U_𝓡 (orthogonal columns of norm
-  // √λ_a ≥ ε), in the coordinates of Z: C = Zᵀ Y_i U_𝓡 (free×rank). Householder
-  // reflections H with Hᵀ C = [R; 0] give Z H, whose first `rank` columns span
-  // them and whose last free − rank columns span what is left.
-  auto YU = nn_.leftCols(rank);
-  set_product(YU, Y, g.retained_eigenvectors());
-  auto Z = Z_.rightCols(free);
-  auto C = C_.topLeftCorner(free, rank);
-  set_product(C, Z.transpose(), YU);
-  double* workspace = householder_workspace_.data();
-  for (int k = 0; k < rank; ++k) {
-    auto column = C.col(k).tail(free - k);
-    double tau = 0.0, beta = 0.0;
-    column.makeHouseholderInPlace(tau, beta);
-    const auto essential = column.tail(free - k - 1);
-    if (k + 1 < rank)
-      C.bottomRightCorner(free - k, rank - k - 1).applyHouseholderOnTheLeft(essential, tau, workspace);
-    Z.rightCols(free - k).applyHouseholderOnTheRight(essential, tau, workspace);
-  }
+Eigen::MatrixXd Hierarchy::projector(int i) const { return kernel_->projector(i); }
+Eigen::MatrixXd Hierarchy::projector_dot(int i) const { return kernel_->projector_dot(i); }
+void Hierarchy::jbar_dot(Eigen::Ref<Eigen::MatrixXd> out) const {
+  kernel_->jbar_dot(result_, out);
 }
-
-Eigen::MatrixXd Hierarchy::projector(int i) const {
-  // P_i = R⁻¹ Q_i R
-  return Rinv_ * Q_.at(i) * R_;
-}
-
-Eigen::MatrixXd Hierarchy::projector_dot(int i) const {
-  // d(R⁻¹ Q R) = d(R⁻¹) Q R + R⁻¹ Q̇ R + R⁻¹ Q X R
-  const Eigen::MatrixXd& Q = Q_.at(i);
-  return Rinv_dot_ * Q * R_ + Rinv_ * Qdot_.at(i) * R_ + Rinv_ * Q * X_ * R_;
-}
+int Hierarchy::decomposed_tasks() const { return kernel_->decomposed; }
+int Hierarchy::factored_tasks() const { return kernel_->factored; }
+int Hierarchy::compiled_dof() const { return kernel_->compiled_dof(); }
 
 }  // namespace hitrack

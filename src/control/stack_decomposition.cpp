@@ -7,7 +7,6 @@ namespace hitrack {
 
 void StackDecomposition::resize(int m, int n, int tasks) {
   jbar.setZero(m, n);
-  jbar_dot.setZero(m, n);
   jbar_pinv.setZero(n, m);
   jbar_pinv_dot.setZero(n, m);
   T.setIdentity(m, m);

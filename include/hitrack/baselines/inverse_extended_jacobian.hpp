@@ -37,6 +37,7 @@ class InverseExtendedJacobian final : public TaskSpaceDecomposition {
   double singular_tolerance_;
   double rcond_ = 0.0;
   Eigen::MatrixXd nn_;
+  Eigen::MatrixXd jbar_dot_;  // d(J̄), for d(J̄⁻¹)
 };
 
 }  // namespace hitrack
