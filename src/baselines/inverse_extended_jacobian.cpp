@@ -23,7 +23,8 @@ InverseExtendedJacobian::InverseExtendedJacobian(int dof, StackLayout layout,
       exact_(dof, layout, 0.0),
       lu_(dof),
       singular_tolerance_(singular_tolerance),
-      nn_(Eigen::MatrixXd::Zero(dof, dof)) {
+      nn_(Eigen::MatrixXd::Zero(dof, dof)),
+      jbar_dot_(Eigen::MatrixXd::Zero(dof, dof)) {
   if (!(singular_tolerance >= 0.0)) throw std::invalid_argument("singular_tolerance must be >= 0");
 }
 
@@ -35,7 +36,6 @@ bool InverseExtendedJacobian::compute(const Eigen::Ref<const Eigen::MatrixXd>& M
   StackDecomposition& out = result_;
   const StackDecomposition& ex = exact_.result();
   out.jbar = ex.jbar;
-  out.jbar_dot = ex.jbar_dot;
   out.ranks = ex.ranks;
   out.smallest_retained = ex.smallest_retained;
   out.largest_discarded = ex.largest_discarded;
@@ -53,7 +53,8 @@ bool InverseExtendedJacobian::compute(const Eigen::Ref<const Eigen::MatrixXd>& M
   }
   out.total_rank = dof_;
   // d(J̄⁻¹) = −J̄⁻¹ d(J̄) J̄⁻¹
-  nn_.noalias() = out.jbar_dot * out.jbar_pinv;
+  exact_.jbar_dot(jbar_dot_);
+  nn_.noalias() = jbar_dot_ * out.jbar_pinv;
   out.jbar_pinv_dot.noalias() = -out.jbar_pinv * nn_;
   // T = J J̄⁻¹, Π = E
   out.T.noalias() = J * out.jbar_pinv;

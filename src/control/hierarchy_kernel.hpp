@@ -64,7 +64,8 @@ class HierarchyKernel final : public HierarchyKernelBase {
 
  private:
   void clear_task(int i, StackDecomposition& out);
-  void remove_from_basis(const TruncatedGramPinv& g, const MatNX& Y, int rank, int free);
+  template <typename Retained>
+  void remove_from_basis(const Retained& YU, int free);
 
   int dof_;
   const StackLayout layout_;
@@ -72,6 +73,7 @@ class HierarchyKernel final : public HierarchyKernelBase {
   Eigen::LLT<MatNN> llt_;
   MatNN R_, Rinv_, Rinv_dot_, X_, nn_;  // n×n
   MatNN Z_, C_;                          // basis of range(Q) (right columns), scratch
+  MatNN YU_, S_;                         // Y_i U_𝓡 and Y_i U_𝓡 Λ_𝓡^(−1/2) (first rank columns)
   MatXN A_;                              // max m_i × n: B_i Z
   VecN householder_workspace_;
   Vector<MatNN> Q_, Qdot_;  // r+1 weighted projectors
@@ -88,7 +90,7 @@ HierarchyKernel<N>::HierarchyKernel(int dof, const StackLayout& layout, double t
     : dof_(dof), layout_(layout), threshold_(threshold), llt_(dof) {
   const int n = dof, r = layout_.count();
   eigen_assert(N == Eigen::Dynamic || N == dof);
-  for (MatNN* A : {&R_, &Rinv_, &Rinv_dot_, &X_, &nn_, &Z_, &C_}) A->setZero(n, n);
+  for (MatNN* A : {&R_, &Rinv_, &Rinv_dot_, &X_, &nn_, &Z_, &C_, &YU_, &S_}) A->setZero(n, n);
   int largest = 1;
   for (int mi : layout_.dims) largest = std::max(largest, mi);
   A_.setZero(largest, n);
@@ -203,7 +205,9 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
       continue;
     }
     out.total_rank += rank;
-    if (i + 1 < r && rank < free) remove_from_basis(g, Y, rank, free);
+    auto YU = YU_.leftCols(rank);  // Y_i U_𝓡: the retained directions, norms √λ_a
+    set_product(YU, Y, g.retained_eigenvectors());
+    if (i + 1 < r && rank < free) remove_from_basis(YU, free);
     free = std::max(free - rank, 0);  // rank ≤ free up to round-off; never negative
 
     // K_i⁺, d(K_i⁺), Π_i = K_i K_i⁺ and Π̇_i; the off-diagonal blocks of Π vanish by (10)
@@ -223,15 +227,16 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     set_product(pinv_dot, Rinv_dot_, W);
     add_product(pinv_dot, Rinv_, Wd);
 
-    // (6) in weighted coordinates: Q_i = Q_{i−1} − Y_i K_i⁺ Y_iᵀ, Q̇_i; both kept
-    // exactly symmetric
-    set_product(nn_, W, Y.transpose());
+    // (6) in weighted coordinates: Q_i = Q_{i−1} − Y_i K_i⁺ Y_iᵀ = Q_{i−1} − S Sᵀ
+    // with S = Y_i U_𝓡 Λ_𝓡^(−1/2) (n×rank: exactly symmetric, and cheaper than
+    // Y_i K_i⁺ Y_iᵀ when the rank is below m_i); Q̇_i = Q̇_{i−1} − d(Y_i K_i⁺) Y_iᵀ − Y_i K_i⁺ Ẏ_iᵀ
+    auto S = S_.leftCols(rank);
+    S = YU * g.eigenvalues().head(rank).cwiseSqrt().cwiseInverse().asDiagonal();
     Q_[i + 1] = Q;
-    Q_[i + 1].noalias() -= 0.5 * (nn_ + nn_.transpose());
-    set_product(nn_, Wd, Y.transpose());
-    add_product(nn_, W, Yd.transpose());
+    subtract_product(Q_[i + 1], S, S.transpose());
     Qdot_[i + 1] = Qd;
-    Qdot_[i + 1].noalias() -= 0.5 * (nn_ + nn_.transpose());
+    subtract_product(Qdot_[i + 1], Wd, Y.transpose());
+    subtract_product(Qdot_[i + 1], W, Yd.transpose());
 
     // The discarded singular values are treated as zero (Section IV-A), so the
     // J̄_i handed on is the truncated one, Π_i J̄_i = Π_i Y_iᵀ R. With it
@@ -261,14 +266,13 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
 }
 
 template <int N>
-void HierarchyKernel<N>::remove_from_basis(const TruncatedGramPinv& g, const MatNX& Y, int rank,
-                                           int free) {
+template <typename Retained>
+void HierarchyKernel<N>::remove_from_basis(const Retained& YU, int free) {
   // The retained directions of the task, Y_i U_𝓡 (orthogonal columns of norm
   // √λ_a ≥ ε), in the coordinates of Z: C = Zᵀ Y_i U_𝓡 (free×rank). Householder
   // reflections H with Hᵀ C = [R; 0] give Z H, whose first `rank` columns span
   // them and whose last free − rank columns span what is left.
-  auto YU = nn_.leftCols(rank);
-  set_product(YU, Y, g.retained_eigenvectors());
+  const int rank = static_cast<int>(YU.cols());
   auto Z = Z_.rightCols(free);
   auto C = C_.topLeftCorner(free, rank);
   set_product(C, Z.transpose(), YU);

@@ -33,7 +33,10 @@ void TruncatedGramPinv::decompose(const Eigen::Ref<const Eigen::MatrixXd>& K) {
     lambda_.setConstant(std::numeric_limits<double>::quiet_NaN());
     return;
   }
-  if (dim_ <= kSmallCapacity) {
+  if (dim_ == 1) {  // a one-row task: K is its own eigenvalue
+    lambda_(0) = K(0, 0);
+    U_(0, 0) = 1.0;
+  } else if (dim_ <= kSmallCapacity) {
     small_input_ = K;
     small_.compute(small_input_);
     // ascending → descending
@@ -61,11 +64,16 @@ void TruncatedGramPinv::decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>
     lambda_.setConstant(std::numeric_limits<double>::quiet_NaN());
     return;
   }
+  lambda_.setZero();
+  if (d == 1) {  // one DoF left: AᵀA = ‖a‖², v = 1
+    lambda_(0) = A.col(0).squaredNorm();
+    AV_.col(0) = A.col(0);
+    return;
+  }
   auto G = small_input_;  // fixed capacity: no heap
   G.resize(d, d);
   set_product(G, A.transpose(), A);
   small_.compute(G);
-  lambda_.setZero();
   for (int a = 0; a < d; ++a) {
     lambda_(a) = small_.eigenvalues()(d - 1 - a);
     set_product(AV_.col(a), A, small_.eigenvectors().col(d - 1 - a));
@@ -86,6 +94,10 @@ void TruncatedGramPinv::pinv(Eigen::Ref<Eigen::MatrixXd> out) {
     out.setZero();
     return;
   }
+  if (dim_ == 1) {
+    out(0, 0) = 1.0 / lambda_(0);
+    return;
+  }
   const auto UR = U_.leftCols(rank_);
   auto scaled = W_.topRows(rank_);  // Λ_𝓡⁻¹ U_𝓡ᵀ
   scaled = lambda_.head(rank_).cwiseInverse().asDiagonal() * UR.transpose();
@@ -95,6 +107,10 @@ void TruncatedGramPinv::pinv(Eigen::Ref<Eigen::MatrixXd> out) {
 void TruncatedGramPinv::projector(Eigen::Ref<Eigen::MatrixXd> out) const {
   if (rank_ == 0) {
     out.setZero();
+    return;
+  }
+  if (dim_ == 1) {
+    out(0, 0) = 1.0;
     return;
   }
   const auto UR = U_.leftCols(rank_);
@@ -111,6 +127,11 @@ void TruncatedGramPinv::derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdo
   }
   if (factor_cols_ > 0) {
     factor_derivatives(Kdot, pinv_dot, projector_dot);
+    return;
+  }
+  if (dim_ == 1) {  // K⁺ = 1/λ, Π = 1
+    pinv_dot(0, 0) = -Kdot(0, 0) / (lambda_(0) * lambda_(0));
+    projector_dot(0, 0) = 0.0;
     return;
   }
   set_product(W_, Kdot, U_);
