@@ -65,6 +65,9 @@ class TrackingLaw {
   void evaluate(const StackDecomposition& d, const LawInputs& in, const LawOutputs& out);
 
  private:
+  template <int N>
+  void evaluate_sized(const StackDecomposition& d, const LawInputs& in, const LawOutputs& out);
+
   ControlLaw law_;
   StackLayout layout_;
   Eigen::MatrixXd Kp_, Dp_fixed_;      // m×m, block-diagonal K′ and fixed D′ blocks

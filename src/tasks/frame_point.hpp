@@ -20,6 +20,12 @@ inline Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& a) {
 inline void frame_point_kinematics(const FrameKinematics& f, const Eigen::Vector3d& offset,
                                    const Eigen::VectorXd& qd, Eigen::Vector3d& p,
                                    Eigen::MatrixXd& Jv, Eigen::MatrixXd& Jv_dot) {
+  if (offset.isZero(0.0)) {  // the frame's origin (the usual case): r = 0
+    p = f.pose.translation();
+    Jv = f.jacobian.topRows<3>();
+    Jv_dot = f.jacobian_dot.topRows<3>();
+    return;
+  }
   const Eigen::Vector3d r = f.pose.linear() * offset;
   const Eigen::Vector3d omega = f.jacobian.bottomRows<3>() * qd;
   const Eigen::Matrix3d rx = cross_matrix(r), rdx = cross_matrix(omega.cross(r));
