@@ -26,8 +26,9 @@ class HierarchyKernelBase {
                        const Eigen::Ref<const Eigen::MatrixXd>& Mdot,
                        const Eigen::Ref<const Eigen::MatrixXd>& J,
                        const Eigen::Ref<const Eigen::MatrixXd>& Jdot, StackDecomposition& out) = 0;
-  virtual Eigen::MatrixXd projector(int i) const = 0;
-  virtual Eigen::MatrixXd projector_dot(int i) const = 0;
+  // not const: the first call after a compute() forms the last Q_r
+  virtual Eigen::MatrixXd projector(int i) = 0;
+  virtual Eigen::MatrixXd projector_dot(int i) = 0;
   virtual void jbar_dot(const StackDecomposition& out, Eigen::Ref<Eigen::MatrixXd> dst) const = 0;
   /// The compile-time n of this kernel, or Eigen::Dynamic.
   virtual int compiled_dof() const = 0;
@@ -55,8 +56,8 @@ class HierarchyKernel final : public HierarchyKernelBase {
                const Eigen::Ref<const Eigen::MatrixXd>& Mdot,
                const Eigen::Ref<const Eigen::MatrixXd>& J,
                const Eigen::Ref<const Eigen::MatrixXd>& Jdot, StackDecomposition& out) override;
-  Eigen::MatrixXd projector(int i) const override;
-  Eigen::MatrixXd projector_dot(int i) const override;
+  Eigen::MatrixXd projector(int i) override;
+  Eigen::MatrixXd projector_dot(int i) override;
   void jbar_dot(const StackDecomposition& out, Eigen::Ref<Eigen::MatrixXd> dst) const override;
   int compiled_dof() const override { return N; }
 
@@ -64,11 +65,16 @@ class HierarchyKernel final : public HierarchyKernelBase {
 
  private:
   void clear_task(int i, StackDecomposition& out);
+  /// Q_{i+1}, Q̇_{i+1} from Q_i, Q̇_i and task i's factors (6).
+  void update_projector(int i, int rank);
+  /// Forms the last task's Q_r, Q̇_r if the last compute() left them out.
+  void complete_projectors();
   template <typename Retained>
   void remove_from_basis(const Retained& YU, int free);
 
   int dof_;
   const StackLayout layout_;
+  int last_rank_ = 0;  // rank of the last task while Q_r is not formed
   double threshold_;
   Eigen::LLT<MatNN> llt_;
   MatNN R_, Rinv_, Rinv_dot_, X_, nn_;  // n×n
@@ -127,10 +133,16 @@ void HierarchyKernel<N>::clear_task(int i, StackDecomposition& out) {
 template <int N>
 bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
                                  const Eigen::Ref<const Eigen::MatrixXd>& Mdot,
-                                 const Eigen::Ref<const Eigen::MatrixXd>& J,
-                                 const Eigen::Ref<const Eigen::MatrixXd>& Jdot,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& J_in,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& Jdot_in,
                                  StackDecomposition& out) {
-  const int n = dof_, r = layout_.count();
+  const int n = dof_, r = layout_.count(), m = layout_.total;
+  // n-column views, so that every product over n has a compile-time inner size
+  using Stride = Eigen::OuterStride<>;
+  const Eigen::Map<const MatXN, 0, Stride> J(J_in.data(), m, n, Stride(J_in.outerStride())),
+      Jdot(Jdot_in.data(), m, n, Stride(Jdot_in.outerStride()));
+  Eigen::Map<MatNX> jbar_pinv(out.jbar_pinv.data(), n, m),
+      jbar_pinv_dot(out.jbar_pinv_dot.data(), n, m);
 
   // M = RᵀR; R⁻¹; X = Ṙ R⁻¹ = Φ(R⁻ᵀ Ṁ R⁻¹); d(R⁻¹) = −R⁻¹ X
   llt_.compute(M);
@@ -146,6 +158,7 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
   Rinv_dot_ = -Rinv_dot_;
 
   out.total_rank = 0;
+  last_rank_ = 0;
   decomposed = 0;
   factored = 0;
   int free = n;  // d: the columns Z_.rightCols(free) span range(Q_{i−1})
@@ -166,10 +179,16 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     MatNX &Y = Y_[i], &Yd = Ydot_[i], &W = W_[i], &Wd = Wdot_[i];
     Eigen::MatrixXd &K = K_[i], &Kd = Kdot_[i], &Kp = Kp_[i], &Kpd = Kpdot_[i];
 
-    // B_i = J_i R⁻¹, Ḃ_i; Y_i = Q_{i−1} B_iᵀ = (J̄_i R⁻¹)ᵀ (5), Ẏ_i
-    set_product(B, Ji, Rinv_);
-    set_product(Bd, Jdot.middleRows(o, mi), Rinv_);
-    add_product(Bd, Ji, Rinv_dot_);
+    // B_i = J_i R⁻¹, Ḃ_i; Y_i = Q_{i−1} B_iᵀ = (J̄_i R⁻¹)ᵀ (5), Ẏ_i. A joint task
+    // over all joints (J_i = E, J̇_i = 0) has B_i = R⁻¹, Ḃ_i = d(R⁻¹).
+    if (mi == n && Ji.isIdentity(0.0) && Jdot.middleRows(o, mi).isZero(0.0)) {
+      B = Rinv_;
+      Bd = Rinv_dot_;
+    } else {
+      set_product(B, Ji, Rinv_);
+      set_product(Bd, Jdot.middleRows(o, mi), Rinv_);
+      add_product(Bd, Ji, Rinv_dot_);
+    }
     set_product(Y, Q, B.transpose());
     set_product(Yd, Qd, B.transpose());
     add_product(Yd, Q, Bd.transpose());
@@ -221,8 +240,8 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     set_product(W, Y, Kp);
     set_product(Wd, Yd, Kp);
     add_product(Wd, Y, Kpd);
-    auto pinv = out.jbar_pinv.middleCols(o, mi);
-    auto pinv_dot = out.jbar_pinv_dot.middleCols(o, mi);
+    auto pinv = jbar_pinv.middleCols(o, mi);
+    auto pinv_dot = jbar_pinv_dot.middleCols(o, mi);
     set_product(pinv, Rinv_, W);
     set_product(pinv_dot, Rinv_dot_, W);
     add_product(pinv_dot, Rinv_, Wd);
@@ -230,13 +249,13 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     // (6) in weighted coordinates: Q_i = Q_{i−1} − Y_i K_i⁺ Y_iᵀ = Q_{i−1} − S Sᵀ
     // with S = Y_i U_𝓡 Λ_𝓡^(−1/2) (n×rank: exactly symmetric, and cheaper than
     // Y_i K_i⁺ Y_iᵀ when the rank is below m_i); Q̇_i = Q̇_{i−1} − d(Y_i K_i⁺) Y_iᵀ − Y_i K_i⁺ Ẏ_iᵀ
-    auto S = S_.leftCols(rank);
-    S = YU * g.eigenvalues().head(rank).cwiseSqrt().cwiseInverse().asDiagonal();
-    Q_[i + 1] = Q;
-    subtract_product(Q_[i + 1], S, S.transpose());
-    Qdot_[i + 1] = Qd;
-    subtract_product(Qdot_[i + 1], Wd, Y.transpose());
-    subtract_product(Qdot_[i + 1], W, Yd.transpose());
+    // No task reads Q_r after the last one: it is formed only if asked for
+    // (projector(r)).
+    if (i + 1 < r) {
+      update_projector(i, rank);
+    } else {
+      last_rank_ = rank;
+    }
 
     // The discarded singular values are treated as zero (Section IV-A), so the
     // J̄_i handed on is the truncated one, Π_i J̄_i = Π_i Y_iᵀ R. With it
@@ -256,13 +275,25 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     const int below = layout_.total - o - mj;
     if (below == 0 || out.ranks[j] == 0) continue;
     const auto Jb = J.bottomRows(below);
-    const auto pinv = out.jbar_pinv.middleCols(o, mj);
+    const auto pinv = jbar_pinv.middleCols(o, mj);
     set_product(out.T.block(o + mj, o, below, mj), Jb, pinv);
     auto Td = out.T_dot.block(o + mj, o, below, mj);
     set_product(Td, Jdot.bottomRows(below), pinv);
-    add_product(Td, Jb, out.jbar_pinv_dot.middleCols(o, mj));
+    add_product(Td, Jb, jbar_pinv_dot.middleCols(o, mj));
   }
   return true;
+}
+
+template <int N>
+void HierarchyKernel<N>::update_projector(int i, int rank) {
+  const auto YU = YU_.leftCols(rank);
+  auto S = S_.leftCols(rank);
+  S = YU * gram_[i].eigenvalues().head(rank).cwiseSqrt().cwiseInverse().asDiagonal();
+  Q_[i + 1] = Q_[i];
+  subtract_product(Q_[i + 1], S, S.transpose());
+  Qdot_[i + 1] = Qdot_[i];
+  subtract_product(Qdot_[i + 1], Wdot_[i], Y_[i].transpose());
+  subtract_product(Qdot_[i + 1], W_[i], Ydot_[i].transpose());
 }
 
 template <int N>
@@ -308,14 +339,22 @@ void HierarchyKernel<N>::jbar_dot(const StackDecomposition& out,
 }
 
 template <int N>
-Eigen::MatrixXd HierarchyKernel<N>::projector(int i) const {
+void HierarchyKernel<N>::complete_projectors() {
+  if (last_rank_ > 0) update_projector(layout_.count() - 1, last_rank_);
+  last_rank_ = 0;
+}
+
+template <int N>
+Eigen::MatrixXd HierarchyKernel<N>::projector(int i) {
   // P_i = R⁻¹ Q_i R
+  complete_projectors();
   return Rinv_ * Q_.at(i) * R_;
 }
 
 template <int N>
-Eigen::MatrixXd HierarchyKernel<N>::projector_dot(int i) const {
+Eigen::MatrixXd HierarchyKernel<N>::projector_dot(int i) {
   // d(R⁻¹ Q R) = d(R⁻¹) Q R + R⁻¹ Q̇ R + R⁻¹ Q X R
+  complete_projectors();
   const MatNN& Q = Q_.at(i);
   return Rinv_dot_ * Q * R_ + Rinv_ * Qdot_.at(i) * R_ + Rinv_ * Q * X_ * R_;
 }

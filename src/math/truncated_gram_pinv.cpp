@@ -8,6 +8,24 @@
 
 namespace hitrack {
 
+namespace {
+
+// The eigenproblem of a symmetric k×k matrix (k = 2, 3: the orientation and
+// planar tasks) by Eigen's tridiagonal QL solver compiled for that k: the
+// same algorithm as for k ≤ 8, without the overhead of run-time sizes.
+// Eigenvalues descending into lambda(0…k−1), eigenvectors into V's columns.
+template <int k, typename Input, typename Vectors>
+void descending_eigen(const Input& K, Eigen::VectorXd& lambda, Vectors&& V) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, k, k>> es(
+      K.template topLeftCorner<k, k>());
+  for (int a = 0; a < k; ++a) {
+    lambda(a) = es.eigenvalues()(k - 1 - a);
+    V.col(a) = es.eigenvectors().col(k - 1 - a);
+  }
+}
+
+}  // namespace
+
 TruncatedGramPinv::TruncatedGramPinv(int dim)
     : dim_(dim),
       lambda_(Eigen::VectorXd::Zero(dim > 0 ? dim : 1)),
@@ -36,6 +54,10 @@ void TruncatedGramPinv::decompose(const Eigen::Ref<const Eigen::MatrixXd>& K) {
   if (dim_ == 1) {  // a one-row task: K is its own eigenvalue
     lambda_(0) = K(0, 0);
     U_(0, 0) = 1.0;
+  } else if (dim_ == 2) {
+    descending_eigen<2>(K, lambda_, U_);
+  } else if (dim_ == 3) {
+    descending_eigen<3>(K, lambda_, U_);
   } else if (dim_ <= kSmallCapacity) {
     small_input_ = K;
     small_.compute(small_input_);
@@ -73,6 +95,16 @@ void TruncatedGramPinv::decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>
   auto G = small_input_;  // fixed capacity: no heap
   G.resize(d, d);
   set_product(G, A.transpose(), A);
+  if (d == 2 || d == 3) {
+    auto V = G;  // eigenvectors of AᵀA, descending; w_a = A v_a
+    V.resize(d, d);
+    if (d == 2)
+      descending_eigen<2>(G, lambda_, V);
+    else
+      descending_eigen<3>(G, lambda_, V);
+    set_product(AV_.leftCols(d), A, V);
+    return;
+  }
   small_.compute(G);
   for (int a = 0; a < d; ++a) {
     lambda_(a) = small_.eigenvalues()(d - 1 - a);
