@@ -332,6 +332,18 @@ void read_ik_trajectory(const std::string& name, const YamlValue& v, Scenario& s
 using SharedJointTrajectories = std::map<std::pair<const Reference*, const RobotModel*>,
                                          std::shared_ptr<MappedJointTrajectory>>;
 
+// Both nodes are {mapped: <name of a trajectory>} with the same name.
+bool same_mapped_source(const YamlValue& a, const YamlValue& b) {
+  auto source = [](const YamlValue& v) -> std::optional<std::string> {
+    if (!v.is_map()) return std::nullopt;  // read_reference allows no other key
+    const auto m = v.find("mapped");
+    if (!m || !m->is_scalar()) return std::nullopt;
+    return m->text();
+  };
+  const auto sa = source(a), sb = source(b);
+  return sa && sb && *sa == *sb;
+}
+
 std::shared_ptr<Reference> read_reference(const YamlValue& v, const Task& task, const Scenario& s,
                                           SharedJointTrajectories& shared,
                                           std::string& description) {
@@ -470,6 +482,13 @@ void read_stack(const YamlValue& v, Scenario& s) {
     std::string description;
     level.reference =
         read_reference(entry.get("reference"), *reference_task, s, shared, description);
+    // A gate reading its own inner chart mapped from the same trajectory as the
+    // task's reference evaluates the same function of t: one object serves both
+    // (a TaskMappedReference repeats its result at the same t).
+    if (const auto* gated = dynamic_cast<const GatedTask*>(level.task.get());
+        gated && gated->desired_signal_reference() && !entry.has("signal_task") &&
+        same_mapped_source(entry.get("reference"), entry.get("signal_reference")))
+      level.reference = gated->desired_signal_reference();
     level.gains = read_gains(entry.find("gains"), level.task->dim());
     s.stack.push_back(std::move(level));
     s.reference_descriptions.push_back(description);

@@ -30,7 +30,12 @@ TaskMappedReference::TaskMappedReference(const RobotModel& model, const Task& ta
 
 TaskMappedReference::TaskMappedReference(std::shared_ptr<MappedJointTrajectory> joint_trajectory,
                                          const RobotModel& model, const Task& task)
-    : Reference(task.dim()), joint_trajectory_(std::move(joint_trajectory)), task_(task.clone()) {
+    : Reference(task.dim()),
+      joint_trajectory_(std::move(joint_trajectory)),
+      task_(task.clone()),
+      x_(Eigen::VectorXd::Zero(task.dim())),
+      xd_(Eigen::VectorXd::Zero(task.dim())),
+      xdd_(Eigen::VectorXd::Zero(task.dim())) {
   if (!joint_trajectory_)
     throw std::invalid_argument("TaskMappedReference: no joint trajectory for task '" +
                                 task.name() + "'");
@@ -44,16 +49,25 @@ TaskMappedReference::TaskMappedReference(std::shared_ptr<MappedJointTrajectory> 
 void TaskMappedReference::evaluate(double t, Eigen::Ref<Eigen::VectorXd> x,
                                    Eigen::Ref<Eigen::VectorXd> xd,
                                    Eigen::Ref<Eigen::VectorXd> xdd) {
-  // a cache hit if another reference of the same q_d was evaluated at t; a task
-  // that evaluates references in its update (a gated task's desired signal)
-  // does so at this t, so the shared model stays at q_d(t) throughout
-  MappedJointTrajectory& q_d = *joint_trajectory_;
-  q_d.evaluate(t);
-  task_->update(q_d.model(), t);
-  x = task_->value();
-  xd.noalias() = task_->jacobian() * q_d.qd();
-  xdd.noalias() = task_->jacobian() * q_d.qdd();
-  xdd.noalias() += task_->jacobian_dot() * q_d.qd();
+  // A reference is a function of t alone: asked again at the same t (a gated
+  // task's desired signal is read by the controller's copy of the task and by
+  // the copy inside the task's own mapped reference), it repeats its result.
+  if (t != evaluated_at_) {
+    // a cache hit if another reference of the same q_d was evaluated at t; a task
+    // that evaluates references in its update (a gated task's desired signal)
+    // does so at this t, so the shared model stays at q_d(t) throughout
+    MappedJointTrajectory& q_d = *joint_trajectory_;
+    q_d.evaluate(t);
+    task_->update(q_d.model(), t);
+    x_ = task_->value();
+    xd_.noalias() = task_->jacobian() * q_d.qd();
+    xdd_.noalias() = task_->jacobian() * q_d.qdd();
+    xdd_.noalias() += task_->jacobian_dot() * q_d.qd();
+    evaluated_at_ = t;
+  }
+  x = x_;
+  xd = xd_;
+  xdd = xdd_;
 }
 
 }  // namespace hitrack

@@ -10,8 +10,10 @@
 // evaluates them once per t (kinematics only: f, J and J̇ need the frames, not
 // M, C, g) for every reference that shares it: give all references mapped from
 // one joint trajectory on one model the same MappedJointTrajectory (the
-// scenario loader does). The first constructor makes a private one.
+// scenario loader does). The first constructor makes a private one. Asked
+// again at the t of its last evaluation, it repeats that result.
 
+#include <limits>
 #include <memory>
 
 #include "hitrack/model/robot_model.hpp"
@@ -45,6 +47,8 @@ class TaskMappedReference final : public Reference {
  private:
   std::shared_ptr<MappedJointTrajectory> joint_trajectory_;
   std::unique_ptr<Task> task_;
+  double evaluated_at_ = std::numeric_limits<double>::quiet_NaN();  // t of x_, xd_, xdd_
+  Eigen::VectorXd x_, xd_, xdd_;
 };
 
 }  // namespace hitrack

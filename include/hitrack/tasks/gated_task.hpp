@@ -123,6 +123,8 @@ class GatedTask final : public Task {
   /// The signals read by the last update (a source that is not used stays 0).
   const Eigen::VectorXd& current_signal() const { return current_signal_value_; }
   const Eigen::VectorXd& desired_signal() const { return desired_signal_value_; }
+  /// The reference the desired signal is read from (null for the current source).
+  const std::shared_ptr<Reference>& desired_signal_reference() const { return desired_signal_; }
   /// Forget the switch record (not the coefficient): the next update counts
   /// from the current β.
   void reset_switch_record();
