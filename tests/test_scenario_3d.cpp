@@ -57,6 +57,11 @@ TEST(Scenario3d, Fig6LoadsWithItsTasksGatesAndMetrics) {
   ASSERT_NE(b, nullptr);
   EXPECT_EQ(b->rule().type(), "circle_quadrant");
   EXPECT_EQ(b->inner().type(), "circle_x");
+  // β reads its own chart mapped from q_d, as its reference: one object; b
+  // reads another chart (circle_xy): its own
+  EXPECT_EQ(beta->desired_signal_reference(), s.stack[0].reference);
+  ASSERT_NE(b->desired_signal_reference(), nullptr);
+  EXPECT_NE(b->desired_signal_reference(), s.stack[3].reference);
   const auto* radius = dynamic_cast<const CircleRadiusTask*>(s.stack[2].task.get());
   ASSERT_NE(radius, nullptr);
   EXPECT_DOUBLE_EQ(radius->scale(), 5.0);  // 1/(2 · 0.1 m)
