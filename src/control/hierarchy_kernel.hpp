@@ -81,11 +81,12 @@ class HierarchyKernel final : public HierarchyKernelBase {
   MatNN Z_, C_;                          // basis of range(Q) (right columns), scratch
   MatNN YU_, S_;                         // Y_i U_𝓡 and Y_i U_𝓡 Λ_𝓡^(−1/2) (first rank columns)
   MatXN A_;                              // max m_i × n: B_i Z
+  MatXN JR_, JRdot_;                     // m×n: B = J R⁻¹ and Ḃ for the whole stack
   VecN householder_workspace_;
   Vector<MatNN> Q_, Qdot_;  // r+1 weighted projectors
   std::vector<TruncatedGramPinv> gram_;
-  // per task: m_i×n (B, then Π_i Y_iᵀ; Ḃ, then scratch of jbar_dot()), n×m_i (Y, Ẏ, Y K⁺, its derivative), m_i×m_i (K, K̇, K⁺, d(K⁺))
-  std::vector<MatXN> B_;
+  // per task: m_i×n (Π_i Y_iᵀ; scratch of jbar_dot()), n×m_i (Y, Ẏ, Y K⁺, its derivative), m_i×m_i (K, K̇, K⁺, d(K⁺))
+  std::vector<MatXN> PiYt_;
   mutable std::vector<MatXN> Bdot_;
   std::vector<MatNX> Y_, Ydot_, W_, Wdot_;
   std::vector<Eigen::MatrixXd> K_, Kdot_, Kp_, Kpdot_;
@@ -100,6 +101,8 @@ HierarchyKernel<N>::HierarchyKernel(int dof, const StackLayout& layout, double t
   int largest = 1;
   for (int mi : layout_.dims) largest = std::max(largest, mi);
   A_.setZero(largest, n);
+  JR_.setZero(layout_.total, n);
+  JRdot_.setZero(layout_.total, n);
   householder_workspace_.setZero(n);
   R_.setIdentity();
   Rinv_.setIdentity();
@@ -109,7 +112,7 @@ HierarchyKernel<N>::HierarchyKernel(int dof, const StackLayout& layout, double t
   for (int i = 0; i < r; ++i) {
     const int mi = layout_.dims[i];
     gram_.emplace_back(mi);
-    for (auto* v : {&B_, &Bdot_}) v->emplace_back(MatXN::Zero(mi, n));
+    for (auto* v : {&PiYt_, &Bdot_}) v->emplace_back(MatXN::Zero(mi, n));
     for (auto* v : {&Y_, &Ydot_, &W_, &Wdot_}) v->emplace_back(MatNX::Zero(n, mi));
     for (auto* v : {&K_, &Kdot_, &Kp_, &Kpdot_}) v->emplace_back(Eigen::MatrixXd::Zero(mi, mi));
   }
@@ -157,6 +160,28 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
   set_product(Rinv_dot_, Rinv_, X_);
   Rinv_dot_ = -Rinv_dot_;
 
+  // B_i = J_i R⁻¹ and Ḃ_i = J̇_i R⁻¹ + J_i d(R⁻¹) of every task, by runs of
+  // consecutive tasks (one product each instead of one per task). A joint task
+  // over all joints (J_i = E, J̇_i = 0) has B_i = R⁻¹, Ḃ_i = d(R⁻¹).
+  int run = 0;  // first row of the current run
+  auto finish_run = [&](int end) {
+    if (end == run) return;
+    auto rows = [&](auto& A) { return A.middleRows(run, end - run); };
+    set_product(rows(JR_), rows(J), Rinv_);
+    set_product(rows(JRdot_), rows(Jdot), Rinv_);
+    add_product(rows(JRdot_), rows(J), Rinv_dot_);
+  };
+  for (int i = 0; i < r; ++i) {
+    const int o = layout_.offsets[i], mi = layout_.dims[i];
+    if (mi == n && J.middleRows(o, mi).isIdentity(0.0) && Jdot.middleRows(o, mi).isZero(0.0)) {
+      finish_run(o);
+      JR_.middleRows(o, mi) = Rinv_;
+      JRdot_.middleRows(o, mi) = Rinv_dot_;
+      run = o + mi;
+    }
+  }
+  finish_run(m);
+
   out.total_rank = 0;
   last_rank_ = 0;
   decomposed = 0;
@@ -175,20 +200,12 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     ++decomposed;
     const MatNN& Q = Q_[i];
     const MatNN& Qd = Qdot_[i];
-    MatXN &B = B_[i], &Bd = Bdot_[i];
     MatNX &Y = Y_[i], &Yd = Ydot_[i], &W = W_[i], &Wd = Wdot_[i];
     Eigen::MatrixXd &K = K_[i], &Kd = Kdot_[i], &Kp = Kp_[i], &Kpd = Kpdot_[i];
 
-    // B_i = J_i R⁻¹, Ḃ_i; Y_i = Q_{i−1} B_iᵀ = (J̄_i R⁻¹)ᵀ (5), Ẏ_i. A joint task
-    // over all joints (J_i = E, J̇_i = 0) has B_i = R⁻¹, Ḃ_i = d(R⁻¹).
-    if (mi == n && Ji.isIdentity(0.0) && Jdot.middleRows(o, mi).isZero(0.0)) {
-      B = Rinv_;
-      Bd = Rinv_dot_;
-    } else {
-      set_product(B, Ji, Rinv_);
-      set_product(Bd, Jdot.middleRows(o, mi), Rinv_);
-      add_product(Bd, Ji, Rinv_dot_);
-    }
+    // Y_i = Q_{i−1} B_iᵀ = (J̄_i R⁻¹)ᵀ (5), Ẏ_i
+    const auto B = JR_.middleRows(o, mi);
+    const auto Bd = JRdot_.middleRows(o, mi);
     set_product(Y, Q, B.transpose());
     set_product(Yd, Qd, B.transpose());
     add_product(Yd, Q, Bd.transpose());
@@ -261,9 +278,9 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     // J̄_i handed on is the truncated one, Π_i J̄_i = Π_i Y_iᵀ R. With it
     // Propositions 2 and 5 hold exactly (e.g. J̄_j J̄_i⁺ = 0, s = Π s), not only
     // up to the discarded values; P_i, J̄_i⁺ and Π_i are the same for both.
-    // Π_i Y_iᵀ stays in B for jbar_dot().
-    set_product(B, Pi, Y.transpose());
-    set_product(out.jbar.middleRows(o, mi), B, R_);
+    // Π_i Y_iᵀ is kept for jbar_dot().
+    set_product(PiYt_[i], Pi, Y.transpose());
+    set_product(out.jbar.middleRows(o, mi), PiYt_[i], R_);
   }
 
   // (15): T_ij = J_i J̄_j⁺ below the diagonal blocks, E on them, 0 above;
@@ -333,7 +350,7 @@ void HierarchyKernel<N>::jbar_dot(const StackDecomposition& out,
     MatXN& Bd = Bdot_[i];
     set_product(Bd, out.Pi_dot.block(o, o, mi, mi), Y_[i].transpose());
     add_product(Bd, out.Pi.block(o, o, mi, mi), Ydot_[i].transpose());
-    add_product(Bd, B_[i], X_);
+    add_product(Bd, PiYt_[i], X_);
     set_product(rows, Bd, R_);
   }
 }
