@@ -151,8 +151,17 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
   llt_.compute(M);
   if (llt_.info() != Eigen::Success) return false;
   R_ = llt_.matrixU();
-  Rinv_.setIdentity();
-  llt_.matrixU().solveInPlace(Rinv_);
+  // R⁻¹ of the upper-triangular R by back substitution, column by column
+  // (n³/6 multiply-adds; Eigen's blocked triangular solve costs more at n ≈ 7)
+  Rinv_.setZero();
+  for (int j = 0; j < n; ++j) {
+    Rinv_(j, j) = 1.0 / R_(j, j);
+    for (int i = j - 1; i >= 0; --i) {
+      double sum = 0.0;
+      for (int k = i + 1; k <= j; ++k) sum += R_(i, k) * Rinv_(k, j);
+      Rinv_(i, j) = -sum / R_(i, i);
+    }
+  }
   set_product(nn_, Mdot, Rinv_);
   set_product(X_, Rinv_.transpose(), nn_);
   X_.template triangularView<Eigen::StrictlyLower>().setZero();
@@ -284,13 +293,17 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
   }
 
   // (15): T_ij = J_i J̄_j⁺ below the diagonal blocks, E on them, 0 above;
-  // formed block column by block column, only where J̄_j⁺ ≠ 0.
-  out.T.setIdentity();
-  out.T_dot.setZero();
+  // formed block column by block column, only where J̄_j⁺ ≠ 0. The diagonal
+  // and upper blocks never change (set by StackDecomposition::resize).
   for (int j = 0; j < r; ++j) {
     const int o = layout_.offsets[j], mj = layout_.dims[j];
     const int below = layout_.total - o - mj;
-    if (below == 0 || out.ranks[j] == 0) continue;
+    if (below == 0) continue;
+    if (out.ranks[j] == 0) {
+      out.T.block(o + mj, o, below, mj).setZero();
+      out.T_dot.block(o + mj, o, below, mj).setZero();
+      continue;
+    }
     const auto Jb = J.bottomRows(below);
     const auto pinv = jbar_pinv.middleCols(o, mj);
     set_product(out.T.block(o + mj, o, below, mj), Jb, pinv);
