@@ -166,6 +166,14 @@ void TruncatedGramPinv::derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdo
     projector_dot(0, 0) = 0.0;
     return;
   }
+  if (rank_ == dim_) {  // nothing discarded: K⁺ = K⁻¹, d(K⁻¹) = −K⁻¹ K̇ K⁻¹, Π = E
+    pinv(X_);
+    set_product(W_, Kdot, X_);
+    set_product(pinv_dot, X_, W_);
+    pinv_dot = -pinv_dot;
+    projector_dot.setZero();
+    return;
+  }
   set_product(W_, Kdot, U_);
   set_product(H_, U_.transpose(), W_);
   X_.setZero();

@@ -31,7 +31,9 @@
 //   Σ_{j∈𝓓} u_j u_jᵀ / (λ_a − λ_j) = N / λ_a + Σ_{j<d, j∈𝓓} w_j w_jᵀ / ((λ_a − λ_j) λ_a),
 // since 1/(λ_a − λ_j) = 1/λ_a + λ_j/((λ_a − λ_j) λ_a) and λ_j = 0 on the null space.
 // One-row problems (k = 1, or d = 1 on the factor path) are solved in closed
-// form: λ = K or ‖A‖², d(K⁺) = −K̇/λ², Π̇ = 0.
+// form: λ = K or ‖A‖², d(K⁺) = −K̇/λ², Π̇ = 0; with nothing discarded (rank k)
+// the derivatives are those of the inverse, d(K⁻¹) = −K⁻¹ K̇ K⁻¹, Π̇ = 0 (the
+// formulas above with 𝓓 empty).
 // A non-finite K (or A) gives no retained eigenvalue (rank 0), on both paths.
 // Construct once per size; decompose(), decompose_factor(), truncate() and
 // the evaluations after them allocate nothing.
