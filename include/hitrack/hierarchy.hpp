@@ -30,7 +30,8 @@
 //   d(R⁻¹) = −R⁻¹ X;  Ḃ_i = J̇_i R⁻¹ + J_i d(R⁻¹);  Ẏ_i = Q̇_{i−1} B_iᵀ + Q_{i−1} Ḃ_iᵀ;
 //   K̇_i = Ẏ_iᵀ Y_i + Y_iᵀ Ẏ_i, d(K_i⁺) and Π̇_i from TruncatedGramPinv;
 //   d(J̄_i⁺) = d(R⁻¹) Y_i K_i⁺ + R⁻¹ (Ẏ_i K_i⁺ + Y_i d(K_i⁺));
-//   Q̇_i = Q̇_{i−1} − d(Y_i K_i⁺ Y_iᵀ);  J̄_i = Π_i Y_iᵀ R, d(J̄_i) by the product rule.
+//   Q̇_i = Q̇_{i−1} − d(Y_i K_i⁺ Y_iᵀ);  J̄_i = Π_i Y_iᵀ R, d(J̄_i) by the product rule
+//   (on request: jbar_dot()).
 // A task whose Jacobian is exactly zero (a gated-off chart) is skipped like a
 // Proposition-3 task. An orthonormal basis Z (n×d) of the freedom left,
 // range(Q_{i−1}), d = n − Σ ranks, is kept alongside (Householder reflections
@@ -52,7 +53,7 @@ class Hierarchy final : public TaskSpaceDecomposition {
  public:
   /// Which compiled form of the computation runs (both compute the same
   /// thing): `automatic` takes one compiled for the robot's n where the
-  /// library has it (n = 6, 7), about twice as fast at these sizes, and the
+  /// library has it (n = 6, 7; about a quarter faster in Fig. 6), and the
   /// run-time-size one otherwise; `dynamic` always the latter (to compare them).
   enum class Kernel { automatic, dynamic };
 

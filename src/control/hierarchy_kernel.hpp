@@ -3,8 +3,9 @@
 // written once over the number of joints N: N = Eigen::Dynamic for any n, or a
 // compile-time n. At n ≈ 7 a step is some two hundred products of n×n, n×m_i
 // and m_i×m_i matrices; with n fixed at compile time Eigen unrolls their inner
-// loops, which roughly halves their cost (bench: BM_ControlStep/fig6/hierarchy
-// against …/hierarchy_dynamic). The per-task sizes m_i stay run-time sizes.
+// loops, which takes about a quarter off the hierarchy's time (Fig. 6:
+// BM_ControlStep/fig6/hierarchy against …/hierarchy_dynamic, 12.3 against
+// 16.3 µs in one run). The per-task sizes m_i stay run-time sizes.
 
 #include <limits>
 #include <memory>
