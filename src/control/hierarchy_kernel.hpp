@@ -86,9 +86,9 @@ class HierarchyKernel final : public HierarchyKernelBase {
   VecN householder_workspace_;
   Vector<MatNN> Q_, Qdot_;  // r+1 weighted projectors
   std::vector<TruncatedGramPinv> gram_;
-  // per task: m_i×n (Π_i Y_iᵀ; scratch of jbar_dot()), n×m_i (Y, Ẏ, Y K⁺, its derivative), m_i×m_i (K, K̇, K⁺, d(K⁺))
+  mutable MatXN jbar_dot_rows_;  // max m_i × n: scratch of jbar_dot()
+  // per task: m_i×n (Π_i Y_iᵀ), n×m_i (Y, Ẏ, Y K⁺, its derivative), m_i×m_i (K, K̇, K⁺, d(K⁺))
   std::vector<MatXN> PiYt_;
-  mutable std::vector<MatXN> Bdot_;
   std::vector<MatNX> Y_, Ydot_, W_, Wdot_;
   std::vector<Eigen::MatrixXd> K_, Kdot_, Kp_, Kpdot_;
 };
@@ -102,6 +102,7 @@ HierarchyKernel<N>::HierarchyKernel(int dof, const StackLayout& layout, double t
   int largest = 1;
   for (int mi : layout_.dims) largest = std::max(largest, mi);
   A_.setZero(largest, n);
+  jbar_dot_rows_.setZero(largest, n);
   JR_.setZero(layout_.total, n);
   JRdot_.setZero(layout_.total, n);
   householder_workspace_.setZero(n);
@@ -113,7 +114,7 @@ HierarchyKernel<N>::HierarchyKernel(int dof, const StackLayout& layout, double t
   for (int i = 0; i < r; ++i) {
     const int mi = layout_.dims[i];
     gram_.emplace_back(mi);
-    for (auto* v : {&PiYt_, &Bdot_}) v->emplace_back(MatXN::Zero(mi, n));
+    PiYt_.emplace_back(MatXN::Zero(mi, n));
     for (auto* v : {&Y_, &Ydot_, &W_, &Wdot_}) v->emplace_back(MatNX::Zero(n, mi));
     for (auto* v : {&K_, &Kdot_, &Kp_, &Kpdot_}) v->emplace_back(Eigen::MatrixXd::Zero(mi, mi));
   }
@@ -361,7 +362,7 @@ void HierarchyKernel<N>::jbar_dot(const StackDecomposition& out,
       rows.setZero();
       continue;
     }
-    MatXN& Bd = Bdot_[i];
+    auto Bd = jbar_dot_rows_.topRows(mi);
     set_product(Bd, out.Pi_dot.block(o, o, mi, mi), Y_[i].transpose());
     add_product(Bd, out.Pi.block(o, o, mi, mi), Ydot_[i].transpose());
     add_product(Bd, PiYt_[i], X_);

@@ -10,14 +10,13 @@ namespace hitrack {
 
 namespace {
 
-// The eigenproblem of a symmetric k×k matrix (k = 2, 3: the orientation and
-// planar tasks) by Eigen's tridiagonal QL solver compiled for that k: the
-// same algorithm as for k ≤ 8, without the overhead of run-time sizes.
-// Eigenvalues descending into lambda(0…k−1), eigenvectors into V's columns.
-template <int k, typename Input, typename Vectors>
-void descending_eigen(const Input& K, Eigen::VectorXd& lambda, Vectors&& V) {
+// The eigenproblem of a symmetric k×k matrix (lower triangle read) by Eigen's
+// tridiagonal QL solver compiled for that k: k = 2, 3 (the orientation and
+// planar tasks) without the overhead of run-time sizes.
+template <int k, typename Matrix, typename Vectors>
+void fixed_size_eigen(const Matrix& G, Eigen::VectorXd& lambda, Vectors& V) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, k, k>> es(
-      K.template topLeftCorner<k, k>());
+      G.template topLeftCorner<k, k>());
   for (int a = 0; a < k; ++a) {
     lambda(a) = es.eigenvalues()(k - 1 - a);
     V.col(a) = es.eigenvectors().col(k - 1 - a);
@@ -28,12 +27,12 @@ void descending_eigen(const Input& K, Eigen::VectorXd& lambda, Vectors&& V) {
 
 TruncatedGramPinv::TruncatedGramPinv(int dim)
     : dim_(dim),
+      small_(dim >= 1 && dim <= kSmallCapacity ? dim : 1),
       lambda_(Eigen::VectorXd::Zero(dim > 0 ? dim : 1)),
       U_(Eigen::MatrixXd::Identity(dim > 0 ? dim : 1, dim > 0 ? dim : 1)) {
   if (dim < 1) throw std::invalid_argument("TruncatedGramPinv: the dimension must be >= 1");
   if (dim <= kSmallCapacity) {
     small_input_.setZero(dim, dim);
-    small_ = Eigen::SelfAdjointEigenSolver<SmallMatrix>(dim);
   } else {
     large_input_.setZero(dim, dim);
     large_ = Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::NoQRPreconditioner>(dim, dim,
@@ -42,6 +41,18 @@ TruncatedGramPinv::TruncatedGramPinv(int dim)
   for (Eigen::MatrixXd* A : {&H_, &X_, &Y_, &W_}) A->setZero(dim, dim);
   AV_.setZero(dim, kSmallCapacity);
   t_.setZero(dim);
+}
+
+template <typename Vectors>
+void TruncatedGramPinv::small_eigen(const SmallMatrix& G, Vectors&& V) {
+  const int k = static_cast<int>(G.rows());
+  if (k == 2) return fixed_size_eigen<2>(G, lambda_, V);
+  if (k == 3) return fixed_size_eigen<3>(G, lambda_, V);
+  small_.compute(G);
+  for (int a = 0; a < k; ++a) {  // ascending → descending
+    lambda_(a) = small_.eigenvalues()(k - 1 - a);
+    V.col(a) = small_.eigenvectors().col(k - 1 - a);
+  }
 }
 
 void TruncatedGramPinv::decompose(const Eigen::Ref<const Eigen::MatrixXd>& K) {
@@ -54,18 +65,9 @@ void TruncatedGramPinv::decompose(const Eigen::Ref<const Eigen::MatrixXd>& K) {
   if (dim_ == 1) {  // a one-row task: K is its own eigenvalue
     lambda_(0) = K(0, 0);
     U_(0, 0) = 1.0;
-  } else if (dim_ == 2) {
-    descending_eigen<2>(K, lambda_, U_);
-  } else if (dim_ == 3) {
-    descending_eigen<3>(K, lambda_, U_);
   } else if (dim_ <= kSmallCapacity) {
     small_input_ = K;
-    small_.compute(small_input_);
-    // ascending → descending
-    for (int a = 0; a < dim_; ++a) {
-      lambda_(a) = small_.eigenvalues()(dim_ - 1 - a);
-      U_.col(a) = small_.eigenvectors().col(dim_ - 1 - a);
-    }
+    small_eigen(small_input_, U_);
   } else {
     // For a symmetric positive semi-definite K the SVD is the eigendecomposition
     // (round-off negative eigenvalues come out as tiny positive singular values,
@@ -95,21 +97,9 @@ void TruncatedGramPinv::decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>
   auto G = small_input_;  // fixed capacity: no heap
   G.resize(d, d);
   set_product(G, A.transpose(), A);
-  if (d == 2 || d == 3) {
-    auto V = G;  // eigenvectors of AᵀA, descending; w_a = A v_a
-    V.resize(d, d);
-    if (d == 2)
-      descending_eigen<2>(G, lambda_, V);
-    else
-      descending_eigen<3>(G, lambda_, V);
-    set_product(AV_.leftCols(d), A, V);
-    return;
-  }
-  small_.compute(G);
-  for (int a = 0; a < d; ++a) {
-    lambda_(a) = small_.eigenvalues()(d - 1 - a);
-    set_product(AV_.col(a), A, small_.eigenvectors().col(d - 1 - a));
-  }
+  auto V = G;  // eigenvectors of AᵀA, descending; w_a = A v_a
+  small_eigen(G, V);
+  set_product(AV_.leftCols(d), A, V);
 }
 
 int TruncatedGramPinv::truncate(double cut) {

@@ -80,6 +80,10 @@ class TruncatedGramPinv {
  private:
   using SmallMatrix =
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmallCapacity, kSmallCapacity>;
+  /// Eigenvalues of the symmetric k×k G (2 ≤ k ≤ 8) descending into lambda_,
+  /// their eigenvectors into the columns of V.
+  template <typename Vectors>
+  void small_eigen(const SmallMatrix& G, Vectors&& V);
   void factor_derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdot,
                           Eigen::Ref<Eigen::MatrixXd> pinv_dot,
                           Eigen::Ref<Eigen::MatrixXd> projector_dot);
