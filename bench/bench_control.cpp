@@ -187,7 +187,7 @@ void hierarchy_phase(benchmark::State& state, const std::string& scenario,
   std::size_t k = 0;
   for (auto _ : state) {
     h.compute(r.M[k], r.Mdot[k], r.J[k], r.Jdot[k]);
-    benchmark::DoNotOptimize(h.result().T_dot.data());
+    benchmark::DoNotOptimize(h.result().jbar_pinv_dot.data());
     if (++k == r.t.size()) k = 0;
   }
   label(state, r);
@@ -236,6 +236,7 @@ void law_phase(benchmark::State& state, const std::string& scenario) {
     in.g = &r.g[k];
     in.qd = &r.qd[k];
     in.J = &r.J[k];
+    in.Jdot = &r.Jdot[k];
     in.xd_d = &r.xd_desired[k];
     in.xdd_d = &r.xdd_desired[k];
     in.error = &r.error[k];

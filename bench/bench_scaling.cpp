@@ -184,7 +184,7 @@ void scaling_hierarchy(benchmark::State& state, int n) {
   std::size_t k = 0;
   for (auto _ : state) {
     h.compute(s.M[k], s.Mdot[k], s.J[k], s.Jdot[k]);
-    benchmark::DoNotOptimize(h.result().T_dot.data());
+    benchmark::DoNotOptimize(h.result().jbar_pinv_dot.data());
     if (++k == s.q.size()) k = 0;
   }
   state.SetLabel(s.label);

@@ -157,17 +157,6 @@ inline bool SvdHierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     jbar_dot = Bdot_[i];
   }
 
-  // (15): T_ij = J_i J̄_j⁺ below the diagonal blocks, E on them, 0 above.
-  out.T.noalias() = J * out.jbar_pinv;
-  out.T_dot.noalias() = Jdot * out.jbar_pinv;
-  out.T_dot.noalias() += J * out.jbar_pinv_dot;
-  for (int i = 0; i < r; ++i) {
-    const int o = layout_.offsets[i], mi = layout_.dims[i];
-    const int rest = layout_.total - o;
-    out.T.block(o, o, mi, rest).setZero();
-    out.T.block(o, o, mi, mi).setIdentity();
-    out.T_dot.block(o, o, mi, rest).setZero();
-  }
   return true;
 }
 

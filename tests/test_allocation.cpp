@@ -159,6 +159,7 @@ TEST(Allocation, StacksOfEverySizeClassAllocateNothing) {
     in.g = &g;
     in.qd = &qd;
     in.J = &J;
+    in.Jdot = &Jdot;
     in.xd_d = &xd;
     in.xdd_d = &xdd;
     in.error = &err;

@@ -185,7 +185,9 @@ TEST(Hierarchy, Propositions4And6WithoutTruncation) {
       EXPECT_LT(max_abs(e.J.topRows(rows) * h.projector(i + 1)), 1e-8) << "Prop. 6, J^A";
       EXPECT_LT(max_abs(d.jbar.topRows(rows) * h.projector(i + 1)), 1e-8) << "Prop. 6, J̄^A";
     }
-    if (d.total_rank == n) EXPECT_LT(max_abs(e.J - d.T * d.jbar), 1e-8) << "J = T J̄";
+    Eigen::MatrixXd T, T_dot;
+    form_transformation(s.layout, e.J, e.Jdot, d, T, T_dot);
+    if (d.total_rank == n) EXPECT_LT(max_abs(e.J - T * d.jbar), 1e-8) << "J = T J̄";
   }
   EXPECT_GT(checked, 75);
 }
@@ -223,7 +225,11 @@ TEST(Hierarchy, DerivativesMatchCentralDifferencesAtFixedRank) {
     EXPECT_LT(max_abs(jbar_dot - fd(p.jbar, m.jbar)), 2e-6 * scale(jbar_dot));
     EXPECT_LT(max_abs(c.jbar_pinv_dot - fd(p.jbar_pinv, m.jbar_pinv)),
               2e-6 * scale(c.jbar_pinv_dot));
-    EXPECT_LT(max_abs(c.T_dot - fd(p.T, m.T)), 2e-6 * scale(c.T_dot));
+    Eigen::MatrixXd Tc, Tc_dot, Tp, Tp_dot, Tm, Tm_dot;
+    form_transformation(s.layout, e.J, e.Jdot, c, Tc, Tc_dot);
+    form_transformation(s.layout, ep.J, ep.Jdot, p, Tp, Tp_dot);
+    form_transformation(s.layout, em.J, em.Jdot, m, Tm, Tm_dot);
+    EXPECT_LT(max_abs(Tc_dot - fd(Tp, Tm)), 2e-6 * scale(Tc_dot));
     EXPECT_LT(max_abs(c.Pi_dot - fd(p.Pi, m.Pi)), 2e-6 * scale(c.Pi_dot));
     for (int i = 0; i <= s.layout.count(); ++i)
       EXPECT_LT(max_abs(hc.projector_dot(i) - fd(hp.projector(i), hm.projector(i))),
@@ -279,8 +285,6 @@ TEST(Hierarchy, AgreesWithTheSvdTranscription) {
       EXPECT_TRUE(close(jbar_dot, ref.jbar_dot())) << "d(J̄), " << where;
       EXPECT_TRUE(close(a.jbar_pinv, b.jbar_pinv)) << "J̄⁺, " << where;
       EXPECT_TRUE(close(a.jbar_pinv_dot, b.jbar_pinv_dot)) << "d(J̄⁺), " << where;
-      EXPECT_TRUE(close(a.T, b.T)) << "T, " << where;
-      EXPECT_TRUE(close(a.T_dot, b.T_dot)) << "Ṫ, " << where;
       EXPECT_TRUE(close(a.Pi, b.Pi)) << "Π, " << where;
       EXPECT_TRUE(close(a.Pi_dot, b.Pi_dot)) << "Π̇, " << where;
       for (int i = 0; i <= s.layout.count(); ++i) {
@@ -342,7 +346,6 @@ TEST(Hierarchy, AgreesWithTheSvdTranscriptionOnLargeRandomStacks) {
     EXPECT_TRUE(close(jbar_dot, ref.jbar_dot())) << n;
     EXPECT_TRUE(close(a.jbar_pinv, b.jbar_pinv)) << n;
     EXPECT_TRUE(close(a.jbar_pinv_dot, b.jbar_pinv_dot)) << n;
-    EXPECT_TRUE(close(a.T_dot, b.T_dot)) << n;
     EXPECT_TRUE(close(a.Pi_dot, b.Pi_dot)) << n;
     for (int i = 0; i <= layout.count(); ++i)
       EXPECT_TRUE(close(fast.projector_dot(i), ref.projector_dot(i))) << n << ", P_" << i;

@@ -3,7 +3,7 @@
 //
 // One step, in one direction (model → tasks → decomposition → law):
 //   model.update(q, q̇);  each task: x_i, J_i, J̇_i;  each reference: x_d,i, ẋ_d,i, ẍ_d,i
-//   decomposition: J̄, J̄⁺, T, Π = J̄J̄⁺ and their time derivatives
+//   decomposition: J̄, J̄⁺, Π = J̄J̄⁺ and their time derivatives (T of (15) from J, J̄⁺)
 //   v = J̄ q̇,   x̃ = x ⊖ x_d,   Λ = J̄⁺ᵀ M J̄⁺,   Γ = J̄⁺ᵀ(C J̄⁺ + M d(J̄⁺))
 //   Γ_d = blockdiag(Γ), Γ_s = Γ − Γ_d                                      (16)–(18)
 //   K = Π K′ Π,  D = Π D′ Π,  v_d = Π T⁻¹ ẋ_d,  v_r = v_d − K x̃,  s = v − v_r

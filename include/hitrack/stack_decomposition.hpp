@@ -5,10 +5,14 @@
 // Notation (r tasks, task i of dimension m_i, m = Σ m_i, n joints):
 //   J̄     m×n   stacked dynamically consistent Jacobians J̄_i = J_i P_{i−1}   (5)
 //   J̄⁺    n×m   [J̄_1⁺ … J̄_r⁺], the WMPI of J̄ with weights (E, M)         (13)
-//   T     m×m   lower block-triangular, T_ij = J_i J̄_j⁺ (i > j), T_ii = E  (15)
 //   Π     m×m   J̄ J̄⁺ = diag(J̄_i J̄_i⁺), the projector of Proposition 5
-// and the exact time derivatives of J̄⁺, T and Π along the current motion (what
+// and the exact time derivatives of J̄⁺ and Π along the current motion (what
 // the control laws need; Hierarchy::jbar_dot() gives d(J̄) on request).
+// The transformation of (15), T (m×m, lower block-triangular, T_ij = J_i J̄_j⁺
+// for i > j, T_ii = E), is a function of J and J̄⁺: the laws apply T⁻¹ by block
+// forward substitution and never form it; form_transformation() does, for
+// analysis and tests.
+// A task of rank 0 has J̄_i, J̄_i⁺, d(J̄_i⁺), Π_i and Π̇_i all zero.
 
 #include <vector>
 
@@ -19,7 +23,6 @@ namespace hitrack {
 struct StackDecomposition {
   Eigen::MatrixXd jbar;                      // m×n
   Eigen::MatrixXd jbar_pinv, jbar_pinv_dot;  // n×m
-  Eigen::MatrixXd T, T_dot;                  // m×m
   Eigen::MatrixXd Pi, Pi_dot;                // m×m
   std::vector<int> ranks;                    // rank of each J̄_i
   /// Per task: the smallest singular value kept and the largest one discarded
@@ -38,6 +41,12 @@ struct StackLayout {
   int total = 0;
   int count() const { return static_cast<int>(dims.size()); }
 };
+
+/// T of (15) and Ṫ = J̇_i J̄_j⁺ + J_i d(J̄_j⁺) below the diagonal blocks (E and 0
+/// on them, 0 above), from the stacked J, J̇ (m×n) and a decomposition.
+void form_transformation(const StackLayout& layout, const Eigen::Ref<const Eigen::MatrixXd>& J,
+                         const Eigen::Ref<const Eigen::MatrixXd>& Jdot,
+                         const StackDecomposition& d, Eigen::MatrixXd& T, Eigen::MatrixXd& T_dot);
 
 /// Computes a StackDecomposition. compute() is real-time safe.
 class TaskSpaceDecomposition {

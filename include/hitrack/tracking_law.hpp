@@ -7,13 +7,14 @@
 //   (20)  τ = g + J̄ᵀ(Λ v̇_r + Γ_d v_r + (Γ − Γ_d) v − D s)     Decoupled
 //   (22)  τ = g + J̄ᵀ(Λ v̇_r + Γ v_r − D s)                     Feedforward
 //
-// Cost. Nothing m×m×m is formed: every product with K, K̇, D, Λ or Γ is
-// applied to its vector as a chain of matrix–vector products (Λ v̇_r as
-// J̄⁺ᵀ(M J̄⁺ v̇_r), K x̃ as Π(K′(Π x̃)), ...), and of Λ and Γ only the diagonal
-// blocks Λ_i (for D′ = c·Λ_i) and Γ_d are formed. With M J̄⁺ and
-// C J̄⁺ + M d(J̄⁺) (n×m each) that is O(n²m + n Σm_i² + m²) per step instead of
-// O(n m² + m³).
-//
+// Cost. Nothing m×m is formed or applied. Π, Π̇, K′, D′, Λ_i and Γ_d are
+// block-diagonal and T is lower block-triangular, so the law is one pass over
+// the tasks: T⁻¹ by block forward substitution (w_i = ẋ_d,i − J_i Σ_{j<i} J̄_j⁺ w_j,
+// and ẇ_i alike with Ṫ w from J̇ and d(J̄⁺)), the block products per task, and
+// the n-vectors J̄⁺w, J̄⁺v̇_r, ... accumulated on the way; then Λ v̇_r + Γ x =
+// J̄⁺ᵀ(M(J̄⁺v̇_r + d(J̄⁺)x) + C J̄⁺x) at once. That is O(n² r + n m + Σm_i²) per
+// step (instead of O(n²m + m²) with the blocks formed and T solved).
+// Tasks of rank 0 cost nothing beyond v_i = 0.
 // Everything is sized at construction; evaluate() allocates nothing.
 
 #include <vector>
@@ -41,6 +42,7 @@ struct LawInputs {
   const Eigen::VectorXd* g = nullptr;     // n
   const Eigen::VectorXd* qd = nullptr;    // n
   const Eigen::MatrixXd* J = nullptr;     // m×n, stacked task Jacobians
+  const Eigen::MatrixXd* Jdot = nullptr;  // m×n, their J̇
   const Eigen::VectorXd* xd_d = nullptr;  // m, ẋ_d
   const Eigen::VectorXd* xdd_d = nullptr; // m, ẍ_d
   const Eigen::VectorXd* error = nullptr; // m, x̃ = x ⊖ x_d
@@ -66,16 +68,20 @@ class TrackingLaw {
 
  private:
   template <int N>
+  struct Pass;  // n-sized views of one evaluation's inputs and accumulators
+  template <int N>
   void evaluate_sized(const StackDecomposition& d, const LawInputs& in, const LawOutputs& out);
+  /// Everything of task i with its dimension Mi fixed at compile time where it can be.
+  template <int N, int Mi>
+  void task_terms(Pass<N>& pass, int i, const LawInputs& in, const LawOutputs& out);
 
   ControlLaw law_;
   StackLayout layout_;
   Eigen::MatrixXd Kp_, Dp_fixed_;      // m×m, block-diagonal K′ and fixed D′ blocks
   std::vector<double> damping_factor_;  // per task; 0 where D′ is fixed
-  Eigen::MatrixXd MJp_, G_;            // n×m: M J̄⁺ and C J̄⁺ + M d(J̄⁺)
-  Eigen::MatrixXd Lambda_d_, Gamma_d_, Dp_;  // m×m, diagonal blocks only
-  Eigen::VectorXd w_, wdot_, a_, b_, vr_dot_, xtilde_dot_, f_;  // m
-  Eigen::VectorXd nv_;                                          // n
+  // m-vectors, read and written by blocks: w, ẇ, x̃̇ = J q̇ − ẋ_d, v̇_r, f, scratch
+  Eigen::VectorXd w_, wdot_, xtilde_dot_, vr_dot_, f_, a_, b_;
+  Eigen::MatrixXd nv_;  // n×7: the accumulated n-vectors and scratch
 };
 
 }  // namespace hitrack

@@ -56,10 +56,7 @@ bool InverseExtendedJacobian::compute(const Eigen::Ref<const Eigen::MatrixXd>& M
   exact_.jbar_dot(jbar_dot_);
   nn_.noalias() = jbar_dot_ * out.jbar_pinv;
   out.jbar_pinv_dot.noalias() = -out.jbar_pinv * nn_;
-  // T = J J̄⁻¹, Π = E
-  out.T.noalias() = J * out.jbar_pinv;
-  out.T_dot.noalias() = Jdot * out.jbar_pinv;
-  out.T_dot.noalias() += J * out.jbar_pinv_dot;
+  // Π = E (T = J J̄⁻¹ is applied by the law, see form_transformation)
   out.Pi.setIdentity();
   out.Pi_dot.setZero();
   return true;

@@ -294,25 +294,6 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     set_product(out.jbar.middleRows(o, mi), PiYt_[i], R_);
   }
 
-  // (15): T_ij = J_i J̄_j⁺ below the diagonal blocks, E on them, 0 above;
-  // formed block column by block column, only where J̄_j⁺ ≠ 0. The diagonal
-  // and upper blocks never change (set by StackDecomposition::resize).
-  for (int j = 0; j < r; ++j) {
-    const int o = layout_.offsets[j], mj = layout_.dims[j];
-    const int below = layout_.total - o - mj;
-    if (below == 0) continue;
-    if (out.ranks[j] == 0) {
-      out.T.block(o + mj, o, below, mj).setZero();
-      out.T_dot.block(o + mj, o, below, mj).setZero();
-      continue;
-    }
-    const auto Jb = J.bottomRows(below);
-    const auto pinv = jbar_pinv.middleCols(o, mj);
-    set_product(out.T.block(o + mj, o, below, mj), Jb, pinv);
-    auto Td = out.T_dot.block(o + mj, o, below, mj);
-    set_product(Td, Jdot.bottomRows(below), pinv);
-    add_product(Td, Jb, jbar_pinv_dot.middleCols(o, mj));
-  }
   return true;
 }
 

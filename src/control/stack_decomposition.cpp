@@ -9,8 +9,6 @@ void StackDecomposition::resize(int m, int n, int tasks) {
   jbar.setZero(m, n);
   jbar_pinv.setZero(n, m);
   jbar_pinv_dot.setZero(n, m);
-  T.setIdentity(m, m);
-  T_dot.setZero(m, m);
   Pi.setZero(m, m);
   Pi_dot.setZero(m, m);
   ranks.assign(tasks, 0);
@@ -27,6 +25,21 @@ StackLayout::StackLayout(std::vector<int> d) : dims(std::move(d)) {
                                   std::to_string(dims[i]) + ", expected >= 1");
     offsets.push_back(total);
     total += dims[i];
+  }
+}
+
+void form_transformation(const StackLayout& layout, const Eigen::Ref<const Eigen::MatrixXd>& J,
+                         const Eigen::Ref<const Eigen::MatrixXd>& Jdot,
+                         const StackDecomposition& d, Eigen::MatrixXd& T, Eigen::MatrixXd& T_dot) {
+  const int m = layout.total;
+  T.noalias() = J * d.jbar_pinv;
+  T_dot.noalias() = Jdot * d.jbar_pinv;
+  T_dot.noalias() += J * d.jbar_pinv_dot;
+  for (int i = 0; i < layout.count(); ++i) {
+    const int o = layout.offsets[i], mi = layout.dims[i];
+    T.block(o, o, mi, m - o).setZero();
+    T.block(o, o, mi, mi).setIdentity();
+    T_dot.block(o, o, mi, m - o).setZero();
   }
 }
 

@@ -121,6 +121,7 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
   law_inputs_.g = &model_->gravity();
   law_inputs_.qd = &model_->qd();
   law_inputs_.J = &J_;
+  law_inputs_.Jdot = &Jdot_;
   law_inputs_.xd_d = &diag_.xd_desired;
   law_inputs_.xdd_d = &diag_.xdd_desired;
   law_inputs_.error = &diag_.error;

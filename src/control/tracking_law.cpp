@@ -1,7 +1,5 @@
 #include "hitrack/tracking_law.hpp"
 
-#include "hitrack/math/small_products.hpp"
-
 namespace hitrack {
 
 const char* to_string(ControlLaw law) {
@@ -12,7 +10,8 @@ TrackingLaw::TrackingLaw(int dof, StackLayout layout, const std::vector<LawGains
                          ControlLaw law)
     : law_(law), layout_(std::move(layout)) {
   const int m = layout_.total, n = dof;
-  for (Eigen::MatrixXd* A : {&Kp_, &Dp_fixed_, &Lambda_d_, &Gamma_d_, &Dp_}) A->setZero(m, m);
+  Kp_.setZero(m, m);
+  Dp_fixed_.setZero(m, m);
   for (int i = 0; i < layout_.count(); ++i) {
     const int o = layout_.offsets[i], mi = layout_.dims[i];
     const LawGains& g = gains.at(i);
@@ -24,17 +23,132 @@ TrackingLaw::TrackingLaw(int dof, StackLayout layout, const std::vector<LawGains
       Dp_fixed_.block(o, o, mi, mi) = g.damping;
     }
   }
-  MJp_.setZero(n, m);
-  G_.setZero(n, m);
-  for (Eigen::VectorXd* v : {&w_, &wdot_, &a_, &b_, &vr_dot_, &xtilde_dot_, &f_}) v->setZero(m);
-  nv_.setZero(n);
+  for (Eigen::VectorXd* v : {&w_, &wdot_, &xtilde_dot_, &vr_dot_, &f_, &a_, &b_}) v->setZero(m);
+  nv_.setZero(n, 7);
+}
+
+// One evaluation of the law, with the joint count N fixed at compile time
+// where the hierarchy has a kernel for it (n = 6, 7: Eigen unrolls the n-long
+// inner loops): n-sized views of the inputs and of the law's buffers.
+template <int N>
+struct TrackingLaw::Pass {
+  using MatNN = Eigen::Matrix<double, N, N>;
+  using MatXN = Eigen::Matrix<double, Eigen::Dynamic, N>;
+  using MatNX = Eigen::Matrix<double, N, Eigen::Dynamic>;
+  using VecN = Eigen::Matrix<double, N, 1>;
+
+  Pass(int dof, const StackDecomposition& dec, const LawInputs& in, Eigen::MatrixXd& nv)
+      : n(dof),
+        m(static_cast<int>(in.J->rows())),
+        d(dec),
+        M(in.M->data(), n, n),
+        C(in.C->data(), n, n),
+        J(in.J->data(), m, n),
+        Jdot(in.Jdot->data(), m, n),
+        jbar(dec.jbar.data(), m, n),
+        Jp(dec.jbar_pinv.data(), n, m),
+        Jp_dot(dec.jbar_pinv_dot.data(), n, m),
+        u(nv.col(0).data(), n),
+        u2(nv.col(1).data(), n),
+        y(nv.col(2).data(), n),
+        p(nv.col(3).data(), n),
+        p_dot(nv.col(4).data(), n),
+        h(nv.col(5).data(), n),
+        k(nv.col(6).data(), n) {}
+
+  const int n, m;
+  const StackDecomposition& d;
+  const Eigen::Map<const MatNN> M, C;
+  const Eigen::Map<const MatXN> J, Jdot, jbar;
+  const Eigen::Map<const MatNX> Jp, Jp_dot;
+  // Accumulated over the tasks done so far: u = Σ J̄_j⁺ w_j,
+  // u2 = Σ (d(J̄_j⁺) w_j + J̄_j⁺ ẇ_j), y = J̄⁺ v̇_r, p = J̄⁺ x, p_dot = d(J̄⁺) x
+  // (x = v for (20), v_r for (22)); h, k scratch.
+  Eigen::Map<VecN> u, u2, y, p, p_dot, h, k;
+};
+
+template <int N, int Mi>
+void TrackingLaw::task_terms(Pass<N>& L, int i, const LawInputs& in, const LawOutputs& out) {
+  const int o = layout_.offsets[i], mi = layout_.dims[i], n = L.n;
+  auto seg = [&](Eigen::VectorXd& x) { return x.template segment<Mi>(o, mi); };
+  auto v = seg(*out.v), v_r = seg(*out.v_r), s = seg(*out.s), f = seg(f_);
+  if (L.d.ranks[i] == 0) {  // J̄_i = J̄_i⁺ = Π_i = 0: no velocity, no force, nothing handed on
+    v_r.setZero();
+    s = v;
+    f.setZero();
+    return;
+  }
+  const auto Ji = L.J.template block<Mi, N>(o, 0, mi, n);
+  const auto Jdi = L.Jdot.template block<Mi, N>(o, 0, mi, n);
+  const auto Jpi = L.Jp.template block<N, Mi>(0, o, n, mi);
+  const auto Jpdi = L.Jp_dot.template block<N, Mi>(0, o, n, mi);
+  const auto Pi = L.d.Pi.template block<Mi, Mi>(o, o, mi, mi);
+  const auto Pid = L.d.Pi_dot.template block<Mi, Mi>(o, o, mi, mi);
+  const auto Kp = Kp_.template block<Mi, Mi>(o, o, mi, mi);
+  const auto x_err = in.error->template segment<Mi>(o, mi);
+  auto w = seg(w_), wd = seg(wdot_), e = seg(xtilde_dot_), vrd = seg(vr_dot_);
+  auto a = seg(a_), b = seg(b_);
+
+  // Block i of w = T⁻¹ ẋ_d and ẇ = T⁻¹(ẍ_d − Ṫ w) by forward substitution (15):
+  // T_ij = J_i J̄_j⁺ and Ṫ_ij = J̇_i J̄_j⁺ + J_i d(J̄_j⁺) for j < i, T_ii = E.
+  w = in.xd_d->template segment<Mi>(o, mi);
+  w.noalias() -= Ji * L.u;
+  wd = in.xdd_d->template segment<Mi>(o, mi);
+  wd.noalias() -= Jdi * L.u;
+  wd.noalias() -= Ji * L.u2;
+  L.u.noalias() += Jpi * w;
+  L.u2.noalias() += Jpdi * w;
+  L.u2.noalias() += Jpi * wd;
+
+  // v_r,i = Π_i (w_i − K′_i Π_i x̃_i), s_i = v_i − v_r,i
+  // v̇_r,i = Π̇_i (w_i − K′_i Π_i x̃_i) + Π_i (ẇ_i − K′_i (Π̇_i x̃_i + Π_i x̃̇_i)),
+  // x̃̇_i = J_i q̇ − ẋ_d,i (the blocks of Π, Π̇ and K′ off the diagonal vanish)
+  a.noalias() = Pi * x_err;
+  b = w;
+  b.noalias() -= Kp * a;
+  v_r.noalias() = Pi * b;
+  s = v - v_r;
+  a.noalias() = Pid * x_err;
+  a.noalias() += Pi * e;
+  wd.noalias() -= Kp * a;
+  vrd.noalias() = Pid * b;
+  vrd.noalias() += Pi * wd;
+  L.y.noalias() += Jpi * vrd;
+  if (law_ == ControlLaw::Decoupled) {
+    L.p.noalias() += Jpi * v;
+    L.p_dot.noalias() += Jpdi * v;
+  } else {
+    L.p.noalias() += Jpi * v_r;
+    L.p_dot.noalias() += Jpdi * v_r;
+  }
+
+  // The force terms of block i besides Λ v̇_r + Γ x (added for all tasks at once):
+  // −Γ_d,i s_i = −J̄_i⁺ᵀ (C J̄_i⁺ s_i + M d(J̄_i⁺) s_i) in (20), and −D_i s_i = −Π_i D′_i Π_i s_i
+  // with D′_i fixed or c Λ_i = c J̄_i⁺ᵀ M J̄_i⁺.
+  f.setZero();
+  if (law_ == ControlLaw::Decoupled) {
+    L.h.noalias() = Jpi * s;
+    L.k.noalias() = L.C * L.h;
+    L.h.noalias() = Jpdi * s;
+    L.k.noalias() += L.M * L.h;
+    f.noalias() -= Jpi.transpose() * L.k;
+  }
+  a.noalias() = Pi * s;
+  const double c = damping_factor_[i];
+  if (c > 0.0) {
+    L.h.noalias() = Jpi * a;
+    L.k.noalias() = L.M * L.h;
+    b.noalias() = Jpi.transpose() * L.k;
+    b *= c;
+  } else {
+    b.noalias() = Dp_fixed_.template block<Mi, Mi>(o, o, mi, mi) * a;
+  }
+  f.noalias() -= Pi * b;
 }
 
 void TrackingLaw::evaluate(const StackDecomposition& d, const LawInputs& in,
                            const LawOutputs& out) {
-  // The same law with n as a compile-time size where the hierarchy has a
-  // kernel for it (n = 6, 7): Eigen unrolls the n-long inner loops.
-  switch (static_cast<int>(nv_.size())) {
+  switch (static_cast<int>(nv_.rows())) {
     case 6: return evaluate_sized<6>(d, in, out);
     case 7: return evaluate_sized<7>(d, in, out);
     default: return evaluate_sized<Eigen::Dynamic>(d, in, out);
@@ -44,77 +158,36 @@ void TrackingLaw::evaluate(const StackDecomposition& d, const LawInputs& in,
 template <int N>
 void TrackingLaw::evaluate_sized(const StackDecomposition& d, const LawInputs& in,
                                  const LawOutputs& out) {
-  // n-sized views of the (contiguous, dynamic-size) inputs and buffers
-  using MatNN = Eigen::Matrix<double, N, N>;
-  using MatNX = Eigen::Matrix<double, N, Eigen::Dynamic>;
-  using MatXN = Eigen::Matrix<double, Eigen::Dynamic, N>;
-  using VecN = Eigen::Matrix<double, N, 1>;
-  const int n = static_cast<int>(nv_.size()), m = layout_.total;
-  const Eigen::Map<const MatNN> M(in.M->data(), n, n), C(in.C->data(), n, n);
-  const Eigen::Map<const MatXN> J(in.J->data(), m, n), jbar(d.jbar.data(), m, n);
-  const Eigen::Map<const MatNX> Jp(d.jbar_pinv.data(), n, m), Jp_dot(d.jbar_pinv_dot.data(), n, m);
-  const Eigen::Map<const VecN> qd(in.qd->data(), n), g(in.g->data(), n);
-  Eigen::Map<MatNX> MJp(MJp_.data(), n, m), G(G_.data(), n, m);
-  Eigen::Map<VecN> nv(nv_.data(), n), tau(out.tau->data(), n);
-  const Eigen::VectorXd &xd_d = *in.xd_d, &x_err = *in.error;
-  Eigen::VectorXd &v = *out.v, &v_r = *out.v_r, &s = *out.s;
+  using VecN = typename Pass<N>::VecN;
+  Pass<N> L(static_cast<int>(nv_.rows()), d, in, nv_);
+  const Eigen::Map<const VecN> qd(in.qd->data(), L.n), g(in.g->data(), L.n);
+  Eigen::Map<VecN> tau(out.tau->data(), L.n);
 
-  // M J̄⁺ and C J̄⁺ + M d(J̄⁺); the diagonal blocks Λ_i, Γ_i (Γ_d) and D′_i
-  set_product(MJp, M, Jp);
-  set_product(G, C, Jp);
-  add_product(G, M, Jp_dot);
+  // v = J̄ q̇, x̃̇ = J q̇ − ẋ_d
+  out.v->noalias() = L.jbar * qd;
+  xtilde_dot_.noalias() = L.J * qd;
+  xtilde_dot_ -= *in.xd_d;
+  for (auto* x : {&L.u, &L.u2, &L.y, &L.p, &L.p_dot}) x->setZero();
+  // Task by task, in the order of the stack (block i of w needs w_j, j < i),
+  // with the block sizes fixed at compile time for the common task dimensions
   for (int i = 0; i < layout_.count(); ++i) {
-    const int o = layout_.offsets[i], mi = layout_.dims[i];
-    const auto Jpi = Jp.middleCols(o, mi);
-    auto Lambda_i = Lambda_d_.block(o, o, mi, mi);
-    set_product(Lambda_i, Jpi.transpose(), MJp.middleCols(o, mi));
-    set_product(Gamma_d_.block(o, o, mi, mi), Jpi.transpose(), G.middleCols(o, mi));
-    if (damping_factor_[i] > 0.0)
-      Dp_.block(o, o, mi, mi) = damping_factor_[i] * Lambda_i;
-    else
-      Dp_.block(o, o, mi, mi) = Dp_fixed_.block(o, o, mi, mi);
+    switch (layout_.dims[i]) {
+      case 1: task_terms<N, 1>(L, i, in, out); break;
+      case 2: task_terms<N, 2>(L, i, in, out); break;
+      case 3: task_terms<N, 3>(L, i, in, out); break;
+      case 6: task_terms<N, 6>(L, i, in, out); break;
+      default: task_terms<N, Eigen::Dynamic>(L, i, in, out); break;
+    }
   }
 
-  // v = J̄ q̇;  w = T⁻¹ ẋ_d;  v_r = Π w − Π K′ Π x̃ = Π (w − K′ Π x̃);  s = v − v_r
-  v.noalias() = jbar * qd;
-  w_ = xd_d;
-  d.T.triangularView<Eigen::UnitLower>().solveInPlace(w_);
-  a_.noalias() = d.Pi * x_err;
-  b_.noalias() = Kp_ * a_;  // K′ Π x̃
-  b_ = w_ - b_;             // w − K′ Π x̃
-  v_r.noalias() = d.Pi * b_;
-  s = v - v_r;
-
-  // v̇_r = Π̇ w + Π ẇ − (Π̇ K′ Π + Π K′ Π̇) x̃ − Π K′ Π x̃̇
-  //     = Π̇ (w − K′ Π x̃) + Π (ẇ − K′ (Π̇ x̃ + Π x̃̇)),  ẇ = T⁻¹(ẍ_d − Ṫ w),  x̃̇ = J q̇ − ẋ_d
-  wdot_ = *in.xdd_d;
-  wdot_.noalias() -= d.T_dot * w_;
-  d.T.triangularView<Eigen::UnitLower>().solveInPlace(wdot_);
-  xtilde_dot_.noalias() = J * qd;
-  xtilde_dot_ -= xd_d;
-  a_.noalias() = d.Pi_dot * x_err;
-  a_.noalias() += d.Pi * xtilde_dot_;
-  wdot_.noalias() -= Kp_ * a_;
-  vr_dot_.noalias() = d.Pi_dot * b_;
-  vr_dot_.noalias() += d.Pi * wdot_;
-
-  // f = Λ v̇_r + Γ_d v_r + (Γ − Γ_d) v − D s = Λ v̇_r + Γ v − Γ_d s − D s   (20)
-  //   or Λ v̇_r + Γ v_r − D s                                               (22)
-  // with Λ x = J̄⁺ᵀ(M J̄⁺ x), Γ x = J̄⁺ᵀ((C J̄⁺ + M d(J̄⁺)) x), D s = Π D′ Π s.
-  nv.noalias() = MJp * vr_dot_;
-  f_.noalias() = Jp.transpose() * nv;
-  if (law_ == ControlLaw::Decoupled) {
-    nv.noalias() = G * v;
-    f_.noalias() -= Gamma_d_ * s;
-  } else {
-    nv.noalias() = G * v_r;
-  }
-  f_.noalias() += Jp.transpose() * nv;
-  a_.noalias() = d.Pi * s;
-  b_.noalias() = Dp_ * a_;
-  f_.noalias() -= d.Pi * b_;
+  // f = Λ v̇_r + Γ x + (the per-task terms), Λ v̇_r + Γ x = J̄⁺ᵀ(M(J̄⁺v̇_r + d(J̄⁺)x) + C J̄⁺x):
+  //   (20)  f = Λ v̇_r + Γ v − Γ_d s − D s      (22)  f = Λ v̇_r + Γ v_r − D s
+  L.y += L.p_dot;
+  L.k.noalias() = L.M * L.y;
+  L.k.noalias() += L.C * L.p;
+  f_.noalias() += L.Jp.transpose() * L.k;
   tau = g;
-  tau.noalias() += jbar.transpose() * f_;
+  tau.noalias() += L.jbar.transpose() * f_;
 }
 
 }  // namespace hitrack

@@ -57,7 +57,8 @@ class IkLaw {
     }
     u.tail(n) = (feedforward ? settings_.posture_gain : 0.1) * (posture_ - q);
     const StackDecomposition& r = hierarchy_.result();
-    const Eigen::VectorXd w = r.T.triangularView<Eigen::UnitLower>().solve(u);
+    form_transformation(hierarchy_.layout(), J_, Jdot_, r, T_, T_dot_);
+    const Eigen::VectorXd w = T_.triangularView<Eigen::UnitLower>().solve(u);
     return r.jbar_pinv * w;
   }
 
@@ -68,7 +69,7 @@ class IkLaw {
   IkTrajectorySettings settings_;
   Hierarchy hierarchy_;
   int frame_ = -1;
-  Eigen::MatrixXd J_, Jdot_, Mdot_;
+  Eigen::MatrixXd J_, Jdot_, Mdot_, T_, T_dot_;
 };
 
 double limit_margin(const RobotModel& model, const Eigen::VectorXd& q) {

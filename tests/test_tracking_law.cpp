@@ -1,0 +1,199 @@
+// TrackingLaw (one pass over the tasks, T⁻¹ by forward substitution, block
+// products) against a dense transcription of (16)–(22): T and Ṫ formed, K, D,
+// Λ, Γ, Γ_d as full m×m matrices, T⁻¹ by a triangular solve.
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "hitrack/baselines/inverse_extended_jacobian.hpp"
+#include "hitrack/hierarchy.hpp"
+#include "hitrack/tracking_law.hpp"
+#include "test_support.hpp"
+
+namespace hitrack {
+namespace {
+
+using test::max_abs;
+using test::random_matrix;
+using test::random_vector;
+
+struct LawCase {
+  Eigen::MatrixXd M, C, Mdot, J, Jdot;
+  Eigen::VectorXd g, qd, xd, xdd, err;
+};
+
+LawCase random_case(std::mt19937& rng, int n, int m) {
+  LawCase c;
+  const Eigen::MatrixXd A = random_matrix(rng, n, n);
+  c.M = A * A.transpose() + n * Eigen::MatrixXd::Identity(n, n);
+  c.C = random_matrix(rng, n, n);
+  c.Mdot = c.C + c.C.transpose();
+  c.J = random_matrix(rng, m, n);
+  c.Jdot = random_matrix(rng, m, n);
+  c.g = random_vector(rng, n, -1, 1);
+  c.qd = random_vector(rng, n, -1, 1);
+  c.xd = random_vector(rng, m, -1, 1);
+  c.xdd = random_vector(rng, m, -1, 1);
+  c.err = random_vector(rng, m, -0.1, 0.1);
+  return c;
+}
+
+Eigen::MatrixXd block_diagonal_part(const Eigen::MatrixXd& A, const StackLayout& layout) {
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(A.rows(), A.cols());
+  for (int i = 0; i < layout.count(); ++i) {
+    const int o = layout.offsets[i], mi = layout.dims[i];
+    B.block(o, o, mi, mi) = A.block(o, o, mi, mi);
+  }
+  return B;
+}
+
+struct DenseLaw {
+  Eigen::VectorXd v, v_r, s, tau;
+};
+
+// (16)–(22) as written, with T and Ṫ as given (the hierarchy's lower
+// block-triangular form, or the baseline's full J J̄⁻¹)
+DenseLaw dense_law(const LawCase& c, const StackLayout& layout, const StackDecomposition& d,
+                   const Eigen::MatrixXd& T, const Eigen::MatrixXd& T_dot,
+                   const std::vector<LawGains>& gains, ControlLaw law) {
+  const int m = layout.total;
+  const Eigen::MatrixXd& Jp = d.jbar_pinv;
+  const Eigen::MatrixXd Lambda = Jp.transpose() * c.M * Jp;
+  const Eigen::MatrixXd Gamma = Jp.transpose() * (c.C * Jp + c.M * d.jbar_pinv_dot);
+  const Eigen::MatrixXd Gamma_d = block_diagonal_part(Gamma, layout);
+  Eigen::MatrixXd Kp = Eigen::MatrixXd::Zero(m, m), Dp = Eigen::MatrixXd::Zero(m, m);
+  for (int i = 0; i < layout.count(); ++i) {
+    const int o = layout.offsets[i], mi = layout.dims[i];
+    Kp.block(o, o, mi, mi) = gains[i].stiffness;
+    Dp.block(o, o, mi, mi) = gains[i].damping.size()
+                                 ? gains[i].damping
+                                 : Eigen::MatrixXd(gains[i].damping_factor *
+                                                   Lambda.block(o, o, mi, mi));
+  }
+  const Eigen::MatrixXd& Pi = d.Pi;
+  const Eigen::MatrixXd K = Pi * Kp * Pi, D = Pi * Dp * Pi;
+  const Eigen::MatrixXd K_dot = d.Pi_dot * Kp * Pi + Pi * Kp * d.Pi_dot;
+  DenseLaw r;
+  r.v = d.jbar * c.qd;
+  const Eigen::VectorXd w = T.triangularView<Eigen::UnitLower>().solve(c.xd);
+  r.v_r = Pi * w - K * c.err;
+  r.s = r.v - r.v_r;
+  const Eigen::VectorXd w_dot = T.triangularView<Eigen::UnitLower>().solve(c.xdd - T_dot * w);
+  const Eigen::VectorXd vr_dot =
+      d.Pi_dot * w + Pi * w_dot - K_dot * c.err - K * (c.J * c.qd - c.xd);
+  const Eigen::VectorXd f = law == ControlLaw::Decoupled
+                                ? Eigen::VectorXd(Lambda * vr_dot + Gamma_d * r.v_r +
+                                                  (Gamma - Gamma_d) * r.v - D * r.s)
+                                : Eigen::VectorXd(Lambda * vr_dot + Gamma * r.v_r - D * r.s);
+  r.tau = c.g + d.jbar.transpose() * f;
+  return r;
+}
+
+std::vector<LawGains> random_gains(std::mt19937& rng, const StackLayout& layout) {
+  std::vector<LawGains> gains;
+  for (int i = 0; i < layout.count(); ++i) {
+    const int mi = layout.dims[i];
+    const Eigen::MatrixXd A = random_matrix(rng, mi, mi), B = random_matrix(rng, mi, mi);
+    LawGains g;
+    g.stiffness = 50.0 * (A * A.transpose() + Eigen::MatrixXd::Identity(mi, mi));
+    if (i % 2) g.damping = 5.0 * (B * B.transpose() + Eigen::MatrixXd::Identity(mi, mi));
+    g.damping_factor = 1.0 + i;
+    gains.push_back(g);
+  }
+  return gains;
+}
+
+struct Evaluated {
+  Eigen::VectorXd v, v_r, s, tau;
+};
+
+Evaluated evaluate(TrackingLaw& law, const StackDecomposition& d, const LawCase& c) {
+  const int m = static_cast<int>(c.J.rows()), n = static_cast<int>(c.M.rows());
+  Evaluated e{Eigen::VectorXd(m), Eigen::VectorXd(m), Eigen::VectorXd(m), Eigen::VectorXd(n)};
+  LawInputs in;
+  in.M = &c.M;
+  in.C = &c.C;
+  in.g = &c.g;
+  in.qd = &c.qd;
+  in.J = &c.J;
+  in.Jdot = &c.Jdot;
+  in.xd_d = &c.xd;
+  in.xdd_d = &c.xdd;
+  in.error = &c.err;
+  law.evaluate(d, in, {&e.v, &e.v_r, &e.s, &e.tau});
+  return e;
+}
+
+void expect_agree(const Evaluated& a, const DenseLaw& b, const std::string& where) {
+  auto close = [](const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
+    return max_abs(x - y) <= 1e-9 * std::max(1.0, max_abs(y));
+  };
+  EXPECT_TRUE(close(a.v, b.v)) << "v, " << where;
+  EXPECT_TRUE(close(a.v_r, b.v_r)) << "v_r, " << where;
+  EXPECT_TRUE(close(a.s, b.s)) << "s, " << where;
+  EXPECT_TRUE(close(a.tau, b.tau)) << "τ, " << where << "\n" << a.tau.transpose() << "\n"
+                                   << b.tau.transpose();
+}
+
+// Stacks with every block size the law compiles (1, 2, 3, 6) and others (4, 5,
+// n), for n = 6 and 7 (compiled) and 3, 9 (run-time n); a repeated task and a
+// stack longer than n give rank-deficient and rank-0 tasks, a zero Jacobian
+// a gated-off one.
+TEST(TrackingLaw, AgreesWithTheDenseTranscription) {
+  std::mt19937 rng(31);
+  const std::vector<std::pair<int, std::vector<int>>> stacks = {
+      {7, {3, 3, 1, 1, 1, 1, 7}}, {7, {6, 2, 4, 7}}, {6, {3, 2, 1, 5, 6}},
+      {6, {1, 1, 1, 1, 1, 1, 6}}, {3, {2, 1, 3}},    {9, {6, 3, 4, 9}}};
+  int deficient = 0, zero = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const auto& [n, dims] = stacks[trial % stacks.size()];
+    const StackLayout layout(dims);
+    LawCase c = random_case(rng, n, layout.total);
+    if (trial % 3 == 1) c.J.row(layout.offsets[1]) = c.J.row(0);  // a repeated row
+    if (trial % 3 == 2) c.J.middleRows(layout.offsets[1], dims[1]).setZero();  // gated off
+    const std::vector<LawGains> gains = random_gains(rng, layout);
+    Hierarchy h(n, layout, 0.05);
+    ASSERT_TRUE(h.compute(c.M, c.Mdot, c.J, c.Jdot));
+    const StackDecomposition& d = h.result();
+    for (int i = 0; i < layout.count(); ++i) {
+      deficient += d.ranks[i] > 0 && d.ranks[i] < dims[i];
+      zero += d.ranks[i] == 0;
+    }
+    Eigen::MatrixXd T, T_dot;
+    form_transformation(layout, c.J, c.Jdot, d, T, T_dot);
+    for (ControlLaw kind : {ControlLaw::Decoupled, ControlLaw::Feedforward}) {
+      TrackingLaw law(n, layout, gains, kind);
+      expect_agree(evaluate(law, d, c), dense_law(c, layout, d, T, T_dot, gains, kind),
+                   std::string(to_string(kind)) + ", trial " + std::to_string(trial));
+    }
+  }
+  EXPECT_GT(deficient, 10);
+  EXPECT_GT(zero, 20);
+}
+
+// The [13] baseline hands the law J̄⁻¹ with T = J J̄⁻¹ in full: the law's
+// forward substitution reads only the blocks below the diagonal, which are all
+// there is (J_i J̄⁻¹_j = 0 for j > i, J_i J̄⁻¹_i = E).
+TEST(TrackingLaw, BaselineTransformationIsLowerBlockTriangular) {
+  std::mt19937 rng(32);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 7;
+    const StackLayout layout(trial % 2 ? std::vector<int>{3, 3, 1} : std::vector<int>{2, 1, 4});
+    const LawCase c = random_case(rng, n, n);
+    const std::vector<LawGains> gains = random_gains(rng, layout);
+    InverseExtendedJacobian baseline(n, layout, 1e-6);
+    ASSERT_TRUE(baseline.compute(c.M, c.Mdot, c.J, c.Jdot));
+    const StackDecomposition& d = baseline.result();
+    const Eigen::MatrixXd T = c.J * d.jbar_pinv,
+                          T_dot = c.Jdot * d.jbar_pinv + c.J * d.jbar_pinv_dot;
+    for (ControlLaw kind : {ControlLaw::Decoupled, ControlLaw::Feedforward}) {
+      TrackingLaw law(n, layout, gains, kind);
+      expect_agree(evaluate(law, d, c), dense_law(c, layout, d, T, T_dot, gains, kind),
+                   std::string("baseline, ") + to_string(kind) + ", trial " +
+                       std::to_string(trial));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hitrack
