@@ -66,7 +66,12 @@ class HierarchyKernel final : public HierarchyKernelBase {
 
  private:
   void clear_task(int i, StackDecomposition& out);
+  /// J̄_i, J̄_i⁺, Π_i, their derivatives and Q_i of task i (m_i = Mi, or Dynamic);
+  /// `free` is the freedom left, updated.
+  template <int Mi>
+  void decompose_task(int i, int& free, StackDecomposition& out);
   /// Q_{i+1}, Q̇_{i+1} from Q_i, Q̇_i and task i's factors (6).
+  template <int Mi = Eigen::Dynamic>
   void update_projector(int i, int rank);
   /// Forms the last task's Q_r, Q̇_r if the last compute() left them out.
   void complete_projectors();
@@ -146,8 +151,6 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
   using Stride = Eigen::OuterStride<>;
   const Eigen::Map<const MatXN, 0, Stride> J(J_in.data(), m, n, Stride(J_in.outerStride())),
       Jdot(Jdot_in.data(), m, n, Stride(Jdot_in.outerStride()));
-  Eigen::Map<MatNX> jbar_pinv(out.jbar_pinv.data(), n, m),
-      jbar_pinv_dot(out.jbar_pinv_dot.data(), n, m);
 
   // M = RᵀR; R⁻¹; X = Ṙ R⁻¹ = Φ(R⁻ᵀ Ṁ R⁻¹); d(R⁻¹) = −R⁻¹ X
   llt_.compute(M);
@@ -209,104 +212,134 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
       continue;
     }
     ++decomposed;
-    const MatNN& Q = Q_[i];
-    const MatNN& Qd = Qdot_[i];
-    MatNX &Y = Y_[i], &Yd = Ydot_[i], &W = W_[i], &Wd = Wdot_[i];
-    Eigen::MatrixXd &K = K_[i], &Kd = Kdot_[i], &Kp = Kp_[i], &Kpd = Kpdot_[i];
-
-    // Y_i = Q_{i−1} B_iᵀ = (J̄_i R⁻¹)ᵀ (5), Ẏ_i
-    const auto B = JR_.middleRows(o, mi);
-    const auto Bd = JRdot_.middleRows(o, mi);
-    set_product(Y, Q, B.transpose());
-    set_product(Yd, Qd, B.transpose());
-    add_product(Yd, Q, Bd.transpose());
-
-    // K_i = Y_iᵀ Y_i, K̇_i; the truncation at ε² of K_i is that of J̄_i R⁻¹ at ε.
-    // Round-off floor: eigenvalues of K_i below max(m_i, n)·u·‖J_i R⁻¹‖² are
-    // indistinguishable from zero (J̄_i is pure round-off once Q_{i−1} ≈ 0).
-    set_product(Kpd, Yd.transpose(), Y);
-    Kd = Kpd + Kpd.transpose();
-    TruncatedGramPinv& g = gram_[i];
-    if (free >= 1 && free < mi && free <= TruncatedGramPinv::kSmallCapacity) {
-      auto A = A_.topLeftCorner(mi, free);  // K_i = A Aᵀ, A = B_i Z
-      set_product(A, B, Z_.rightCols(free));
-      g.decompose_factor(A);
-      ++factored;
-    } else {
-      set_product(K, Y.transpose(), Y);
-      g.decompose(K);
+    // the task's products with its dimension fixed at compile time where it
+    // is a common one (1, 2, 3, 6 or n)
+    switch (mi) {
+      case 1: decompose_task<1>(i, free, out); break;
+      case 2: decompose_task<2>(i, free, out); break;
+      case 3: decompose_task<3>(i, free, out); break;
+      case 6: decompose_task<6>(i, free, out); break;
+      default:
+        if (mi == N)
+          decompose_task<N>(i, free, out);
+        else
+          decompose_task<Eigen::Dynamic>(i, free, out);
     }
-    const double largest = std::max(B.squaredNorm(), g.eigenvalues()(0));
-    const double floor = std::max(mi, n) * std::numeric_limits<double>::epsilon() * largest;
-    const int rank = g.truncate(std::max(threshold_ * threshold_, floor));
-    out.ranks[i] = rank;
-    out.smallest_retained[i] = rank > 0 ? std::sqrt(g.eigenvalues()(rank - 1))
-                                        : std::numeric_limits<double>::infinity();
-    out.largest_discarded[i] =
-        rank < mi && g.eigenvalues()(rank) > floor ? std::sqrt(g.eigenvalues()(rank)) : 0.0;
-    if (rank == 0) {  // everything truncated: as a skipped task, diagnostics kept
-      const double retained = out.smallest_retained[i], discarded = out.largest_discarded[i];
-      clear_task(i, out);
-      out.smallest_retained[i] = retained;
-      out.largest_discarded[i] = discarded;
-      continue;
-    }
-    out.total_rank += rank;
-    auto YU = YU_.leftCols(rank);  // Y_i U_𝓡: the retained directions, norms √λ_a
-    set_product(YU, Y, g.retained_eigenvectors());
-    if (i + 1 < r && rank < free) remove_from_basis(YU, free);
-    free = std::max(free - rank, 0);  // rank ≤ free up to round-off; never negative
-
-    // K_i⁺, d(K_i⁺), Π_i = K_i K_i⁺ and Π̇_i; the off-diagonal blocks of Π vanish by (10)
-    auto Pi = out.Pi.block(o, o, mi, mi);
-    auto Pi_dot = out.Pi_dot.block(o, o, mi, mi);
-    g.pinv(Kp);
-    g.projector(Pi);
-    g.derivatives(Kd, Kpd, Pi_dot);
-
-    // (J̄_i R⁻¹)⁺ = Y_i K_i⁺ and its derivative; J̄_i⁺ = R⁻¹ Y_i K_i⁺ (2)
-    set_product(W, Y, Kp);
-    set_product(Wd, Yd, Kp);
-    add_product(Wd, Y, Kpd);
-    auto pinv = jbar_pinv.middleCols(o, mi);
-    auto pinv_dot = jbar_pinv_dot.middleCols(o, mi);
-    set_product(pinv, Rinv_, W);
-    set_product(pinv_dot, Rinv_dot_, W);
-    add_product(pinv_dot, Rinv_, Wd);
-
-    // (6) in weighted coordinates: Q_i = Q_{i−1} − Y_i K_i⁺ Y_iᵀ = Q_{i−1} − S Sᵀ
-    // with S = Y_i U_𝓡 Λ_𝓡^(−1/2) (n×rank: exactly symmetric, and cheaper than
-    // Y_i K_i⁺ Y_iᵀ when the rank is below m_i); Q̇_i = Q̇_{i−1} − d(Y_i K_i⁺) Y_iᵀ − Y_i K_i⁺ Ẏ_iᵀ
-    // No task reads Q_r after the last one: it is formed only if asked for
-    // (projector(r)).
-    if (i + 1 < r) {
-      update_projector(i, rank);
-    } else {
-      last_rank_ = rank;
-    }
-
-    // The discarded singular values are treated as zero (Section IV-A), so the
-    // J̄_i handed on is the truncated one, Π_i J̄_i = Π_i Y_iᵀ R. With it
-    // Propositions 2 and 5 hold exactly (e.g. J̄_j J̄_i⁺ = 0, s = Π s), not only
-    // up to the discarded values; P_i, J̄_i⁺ and Π_i are the same for both.
-    // Π_i Y_iᵀ is kept for jbar_dot().
-    set_product(PiYt_[i], Pi, Y.transpose());
-    set_product(out.jbar.middleRows(o, mi), PiYt_[i], R_);
   }
-
   return true;
 }
 
 template <int N>
+template <int Mi>
+void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& out) {
+  using MatNM = Eigen::Matrix<double, N, Mi>;
+  using MatMM = Eigen::Matrix<double, Mi, Mi>;
+  const int n = dof_, r = layout_.count(), o = layout_.offsets[i], mi = layout_.dims[i];
+  const MatNN& Q = Q_[i];
+  const MatNN& Qd = Qdot_[i];
+  Eigen::Map<MatNM> Y(Y_[i].data(), n, mi), Yd(Ydot_[i].data(), n, mi), W(W_[i].data(), n, mi),
+      Wd(Wdot_[i].data(), n, mi);
+  Eigen::Map<MatMM> K(K_[i].data(), mi, mi), Kd(Kdot_[i].data(), mi, mi),
+      Kp(Kp_[i].data(), mi, mi), Kpd(Kpdot_[i].data(), mi, mi);
+  Eigen::Map<MatNX> jbar_pinv(out.jbar_pinv.data(), n, layout_.total),
+      jbar_pinv_dot(out.jbar_pinv_dot.data(), n, layout_.total);
+
+  // Y_i = Q_{i−1} B_iᵀ = (J̄_i R⁻¹)ᵀ (5), Ẏ_i
+  const auto B = JR_.template block<Mi, N>(o, 0, mi, n);
+  const auto Bd = JRdot_.template block<Mi, N>(o, 0, mi, n);
+  set_product(Y, Q, B.transpose());
+  set_product(Yd, Qd, B.transpose());
+  add_product(Yd, Q, Bd.transpose());
+
+  // K_i = Y_iᵀ Y_i, K̇_i; the truncation at ε² of K_i is that of J̄_i R⁻¹ at ε.
+  // Round-off floor: eigenvalues of K_i below max(m_i, n)·u·‖J_i R⁻¹‖² are
+  // indistinguishable from zero (J̄_i is pure round-off once Q_{i−1} ≈ 0).
+  set_product(Kpd, Yd.transpose(), Y);
+  Kd = Kpd + Kpd.transpose();
+  TruncatedGramPinv& g = gram_[i];
+  if (free >= 1 && free < mi && free <= TruncatedGramPinv::kSmallCapacity) {
+    auto A = A_.topLeftCorner(mi, free);  // K_i = A Aᵀ, A = B_i Z
+    set_product(A, B, Z_.rightCols(free));
+    g.decompose_factor(A);
+    ++factored;
+  } else {
+    set_product(K, Y.transpose(), Y);
+    g.decompose(K);
+  }
+  const double largest = std::max(B.squaredNorm(), g.eigenvalues()(0));
+  const double floor = std::max(mi, n) * std::numeric_limits<double>::epsilon() * largest;
+  const int rank = g.truncate(std::max(threshold_ * threshold_, floor));
+  out.ranks[i] = rank;
+  out.smallest_retained[i] = rank > 0 ? std::sqrt(g.eigenvalues()(rank - 1))
+                                      : std::numeric_limits<double>::infinity();
+  out.largest_discarded[i] =
+      rank < mi && g.eigenvalues()(rank) > floor ? std::sqrt(g.eigenvalues()(rank)) : 0.0;
+  if (rank == 0) {  // everything truncated: as a skipped task, diagnostics kept
+    const double retained = out.smallest_retained[i], discarded = out.largest_discarded[i];
+    clear_task(i, out);
+    out.smallest_retained[i] = retained;
+    out.largest_discarded[i] = discarded;
+    return;
+  }
+  out.total_rank += rank;
+  auto YU = YU_.leftCols(rank);  // Y_i U_𝓡: the retained directions, norms √λ_a
+  set_product(YU, Y, g.retained_eigenvectors());
+  if (i + 1 < r && rank < free) remove_from_basis(YU, free);
+  free = std::max(free - rank, 0);  // rank ≤ free up to round-off; never negative
+
+  // K_i⁺, d(K_i⁺), Π_i = K_i K_i⁺ and Π̇_i; the off-diagonal blocks of Π vanish by (10)
+  auto Pi = out.Pi.template block<Mi, Mi>(o, o, mi, mi);
+  auto Pi_dot = out.Pi_dot.template block<Mi, Mi>(o, o, mi, mi);
+  g.pinv(Kp);
+  g.projector(Pi);
+  g.derivatives(Kd, Kpd, Pi_dot);
+
+  // (J̄_i R⁻¹)⁺ = Y_i K_i⁺ and its derivative; J̄_i⁺ = R⁻¹ Y_i K_i⁺ (2)
+  set_product(W, Y, Kp);
+  set_product(Wd, Yd, Kp);
+  add_product(Wd, Y, Kpd);
+  auto pinv = jbar_pinv.template block<N, Mi>(0, o, n, mi);
+  auto pinv_dot = jbar_pinv_dot.template block<N, Mi>(0, o, n, mi);
+  set_product(pinv, Rinv_, W);
+  set_product(pinv_dot, Rinv_dot_, W);
+  add_product(pinv_dot, Rinv_, Wd);
+
+  // (6) in weighted coordinates: Q_i = Q_{i−1} − Y_i K_i⁺ Y_iᵀ = Q_{i−1} − S Sᵀ
+  // with S = Y_i U_𝓡 Λ_𝓡^(−1/2) (n×rank: exactly symmetric, and cheaper than
+  // Y_i K_i⁺ Y_iᵀ when the rank is below m_i); Q̇_i = Q̇_{i−1} − d(Y_i K_i⁺) Y_iᵀ − Y_i K_i⁺ Ẏ_iᵀ
+  // No task reads Q_r after the last one: it is formed only if asked for
+  // (projector(r)).
+  if (i + 1 < r) {
+    update_projector<Mi>(i, rank);
+  } else {
+    last_rank_ = rank;
+  }
+
+  // The discarded singular values are treated as zero (Section IV-A), so the
+  // J̄_i handed on is the truncated one, Π_i J̄_i = Π_i Y_iᵀ R. With it
+  // Propositions 2 and 5 hold exactly (e.g. J̄_j J̄_i⁺ = 0, s = Π s), not only
+  // up to the discarded values; P_i, J̄_i⁺ and Π_i are the same for both.
+  // Π_i Y_iᵀ is kept for jbar_dot().
+  Eigen::Map<Eigen::Matrix<double, Mi, N>> PiYt(PiYt_[i].data(), mi, n);
+  set_product(PiYt, Pi, Y.transpose());
+  set_product(out.jbar.template block<Mi, N>(o, 0, mi, n), PiYt, R_);
+}
+
+template <int N>
+template <int Mi>
 void HierarchyKernel<N>::update_projector(int i, int rank) {
+  using MatNM = Eigen::Matrix<double, N, Mi>;
+  const int n = dof_, mi = layout_.dims[i];
+  const Eigen::Map<const MatNM> Y(Y_[i].data(), n, mi), Yd(Ydot_[i].data(), n, mi),
+      W(W_[i].data(), n, mi), Wd(Wdot_[i].data(), n, mi);
   const auto YU = YU_.leftCols(rank);
   auto S = S_.leftCols(rank);
   S = YU * gram_[i].eigenvalues().head(rank).cwiseSqrt().cwiseInverse().asDiagonal();
   Q_[i + 1] = Q_[i];
   subtract_product(Q_[i + 1], S, S.transpose());
   Qdot_[i + 1] = Qdot_[i];
-  subtract_product(Qdot_[i + 1], Wdot_[i], Y_[i].transpose());
-  subtract_product(Qdot_[i + 1], W_[i], Ydot_[i].transpose());
+  subtract_product(Qdot_[i + 1], Wd, Y.transpose());
+  subtract_product(Qdot_[i + 1], W, Yd.transpose());
 }
 
 template <int N>

@@ -176,7 +176,11 @@ void TrackingLaw::evaluate_sized(const StackDecomposition& d, const LawInputs& i
       case 2: task_terms<N, 2>(L, i, in, out); break;
       case 3: task_terms<N, 3>(L, i, in, out); break;
       case 6: task_terms<N, 6>(L, i, in, out); break;
-      default: task_terms<N, Eigen::Dynamic>(L, i, in, out); break;
+      default:
+        if (layout_.dims[i] == N)
+          task_terms<N, N>(L, i, in, out);
+        else
+          task_terms<N, Eigen::Dynamic>(L, i, in, out);
     }
   }
 
