@@ -246,7 +246,7 @@ TEST(Hierarchy, DerivativesMatchCentralDifferencesAtFixedRank) {
 // configurations (the two round-off floors differ).
 TEST(Hierarchy, AgreesWithTheSvdTranscription) {
   std::mt19937 rng(23);
-  int compared = 0, truncated = 0, skipped_tasks = 0, factored_tasks = 0, compiled = 0;
+  int compared = 0, truncated = 0, skipped_tasks = 0, factored_tasks = 0, spent_tasks = 0, compiled = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const int n = 2 + trial % 6;
     RandomStack s = random_stack(rng, n);
@@ -305,6 +305,7 @@ TEST(Hierarchy, AgreesWithTheSvdTranscription) {
       if (kernel == Hierarchy::Kernel::dynamic) {
         skipped_tasks += s.layout.count() - fast.decomposed_tasks();
         factored_tasks += fast.factored_tasks();
+        spent_tasks += fast.spent_tasks();
       }
     }
   }
@@ -312,7 +313,8 @@ TEST(Hierarchy, AgreesWithTheSvdTranscription) {
   EXPECT_GT(compiled, 40) << "the kernels compiled for n = 6, 7 must be compared";
   EXPECT_GT(truncated, 20) << "discarded singular values in (1e-6, ε] must occur";
   EXPECT_GT(skipped_tasks, 50) << "Proposition-3 skips must occur";
-  EXPECT_GT(factored_tasks, 50) << "tasks with more rows than freedom left must occur";
+  EXPECT_GT(factored_tasks, 35) << "tasks with more rows than freedom left must occur";
+  EXPECT_GT(spent_tasks, 100) << "tasks with nothing left above ε must occur";
 }
 
 // The same comparison on random matrices for sizes the robot stacks above do

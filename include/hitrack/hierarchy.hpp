@@ -84,6 +84,9 @@ class Hierarchy final : public TaskSpaceDecomposition {
   int decomposed_tasks() const;
   /// How many of those took their spectrum from the d×d factor problem.
   int factored_tasks() const;
+  /// How many of those had nothing left above ε (‖J̄_i R⁻¹‖_F < ε: rank 0 from
+  /// the eigenvalues alone).
+  int spent_tasks() const;
   /// The n the running kernel was compiled for, or -1 (Eigen::Dynamic) for
   /// the run-time-size kernel.
   int compiled_dof() const;

@@ -30,6 +30,7 @@ void Hierarchy::jbar_dot(Eigen::Ref<Eigen::MatrixXd> out) const {
 }
 int Hierarchy::decomposed_tasks() const { return kernel_->decomposed; }
 int Hierarchy::factored_tasks() const { return kernel_->factored; }
+int Hierarchy::spent_tasks() const { return kernel_->spent; }
 int Hierarchy::compiled_dof() const { return kernel_->compiled_dof(); }
 
 }  // namespace hitrack

@@ -33,7 +33,7 @@ class HierarchyKernelBase {
   virtual void jbar_dot(const StackDecomposition& out, Eigen::Ref<Eigen::MatrixXd> dst) const = 0;
   /// The compile-time n of this kernel, or Eigen::Dynamic.
   virtual int compiled_dof() const = 0;
-  int decomposed = 0, factored = 0;
+  int decomposed = 0, factored = 0, spent = 0;
 };
 
 /// A kernel for `dof` joints: compiled for that n where one is built in
@@ -200,6 +200,7 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
   last_rank_ = 0;
   decomposed = 0;
   factored = 0;
+  spent = 0;
   int free = n;  // d: the columns Z_.rightCols(free) span range(Q_{i−1})
   Z_.setIdentity();
   for (int i = 0; i < r; ++i) {
@@ -244,27 +245,46 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   Eigen::Map<MatNX> jbar_pinv(out.jbar_pinv.data(), n, layout_.total),
       jbar_pinv_dot(out.jbar_pinv_dot.data(), n, layout_.total);
 
-  // Y_i = Q_{i−1} B_iᵀ = (J̄_i R⁻¹)ᵀ (5), Ẏ_i
+  // Y_i = Q_{i−1} B_iᵀ = (J̄_i R⁻¹)ᵀ (5); while no task above has taken a DoF,
+  // Q_{i−1} = E and Q̇_{i−1} = 0 exactly
   const auto B = JR_.template block<Mi, N>(o, 0, mi, n);
   const auto Bd = JRdot_.template block<Mi, N>(o, 0, mi, n);
-  set_product(Y, Q, B.transpose());
-  set_product(Yd, Qd, B.transpose());
-  add_product(Yd, Q, Bd.transpose());
+  const bool unconstrained = out.total_rank == 0;
+  if (unconstrained)
+    Y = B.transpose();
+  else
+    set_product(Y, Q, B.transpose());
 
-  // K_i = Y_iᵀ Y_i, K̇_i; the truncation at ε² of K_i is that of J̄_i R⁻¹ at ε.
+  // K_i = Y_iᵀ Y_i; the truncation at ε² of K_i is that of J̄_i R⁻¹ at ε.
   // Round-off floor: eigenvalues of K_i below max(m_i, n)·u·‖J_i R⁻¹‖² are
   // indistinguishable from zero (J̄_i is pure round-off once Q_{i−1} ≈ 0).
-  set_product(Kpd, Yd.transpose(), Y);
-  Kd = Kpd + Kpd.transpose();
   TruncatedGramPinv& g = gram_[i];
-  if (free >= 1 && free < mi && free <= TruncatedGramPinv::kSmallCapacity) {
-    auto A = A_.topLeftCorner(mi, free);  // K_i = A Aᵀ, A = B_i Z
-    set_product(A, B, Z_.rightCols(free));
-    g.decompose_factor(A);
-    ++factored;
-  } else {
+  if (Y.squaredNorm() < threshold_ * threshold_) {
+    // tr K_i = ‖Y_i‖² < ε² bounds every eigenvalue: the rank is 0, and only the
+    // eigenvalues are needed, for the diagnostics (Fig. 6: φ_XYZ while β φ_ZYZ
+    // holds the orientation)
     set_product(K, Y.transpose(), Y);
-    g.decompose(K);
+    g.decompose_eigenvalues(K);
+    ++spent;
+  } else {
+    // Ẏ_i and K̇_i = Ẏ_iᵀ Y_i + Y_iᵀ Ẏ_i
+    if (unconstrained) {
+      Yd = Bd.transpose();
+    } else {
+      set_product(Yd, Qd, B.transpose());
+      add_product(Yd, Q, Bd.transpose());
+    }
+    set_product(Kpd, Yd.transpose(), Y);
+    Kd = Kpd + Kpd.transpose();
+    if (free >= 1 && free < mi && free <= TruncatedGramPinv::kSmallCapacity) {
+      auto A = A_.topLeftCorner(mi, free);  // K_i = A Aᵀ, A = B_i Z
+      set_product(A, B, Z_.rightCols(free));
+      g.decompose_factor(A);
+      ++factored;
+    } else {
+      set_product(K, Y.transpose(), Y);
+      g.decompose(K);
+    }
   }
   const double largest = std::max(B.squaredNorm(), g.eigenvalues()(0));
   const double floor = std::max(mi, n) * std::numeric_limits<double>::epsilon() * largest;

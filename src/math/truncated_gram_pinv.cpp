@@ -23,6 +23,13 @@ void fixed_size_eigen(const Matrix& G, Eigen::VectorXd& lambda, Vectors& V) {
   }
 }
 
+template <int k, typename Matrix>
+void fixed_size_eigenvalues(const Matrix& G, Eigen::VectorXd& lambda) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, k, k>> es(
+      G.template topLeftCorner<k, k>(), Eigen::EigenvaluesOnly);
+  for (int a = 0; a < k; ++a) lambda(a) = es.eigenvalues()(k - 1 - a);
+}
+
 }  // namespace
 
 TruncatedGramPinv::TruncatedGramPinv(int dim)
@@ -77,6 +84,17 @@ void TruncatedGramPinv::decompose(const Eigen::Ref<const Eigen::MatrixXd>& K) {
     lambda_ = large_.singularValues();
     U_ = large_.matrixU();
   }
+}
+
+void TruncatedGramPinv::decompose_eigenvalues(const Eigen::Ref<const Eigen::MatrixXd>& K) {
+  if (dim_ == 1 || dim_ > kSmallCapacity || !K.allFinite()) return decompose(K);
+  rank_ = 0;
+  factor_cols_ = 0;
+  small_input_ = K;
+  if (dim_ == 2) return fixed_size_eigenvalues<2>(small_input_, lambda_);
+  if (dim_ == 3) return fixed_size_eigenvalues<3>(small_input_, lambda_);
+  small_.compute(small_input_, Eigen::EigenvaluesOnly);
+  for (int a = 0; a < dim_; ++a) lambda_(a) = small_.eigenvalues()(dim_ - 1 - a);
 }
 
 void TruncatedGramPinv::decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>& A) {

@@ -58,6 +58,9 @@ class TruncatedGramPinv {
   /// The same from a factor A (dim×d, K = A Aᵀ, 1 ≤ d ≤ min(dim, 8)) by the d×d
   /// eigenproblem of AᵀA; the eigenvalues beyond d are exactly zero.
   void decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>& A);
+  /// Eigenvalues only (the same eigenvalues() as decompose()), for a K known to
+  /// have none above the cut (e.g. tr K below it): rank 0 after truncate().
+  void decompose_eigenvalues(const Eigen::Ref<const Eigen::MatrixXd>& K);
   /// Retains the eigenvalues > cut; returns the rank |𝓡|.
   int truncate(double cut);
 
