@@ -86,7 +86,7 @@ class HierarchyKernel final : public HierarchyKernelBase {
   MatNN R_, Rinv_, Rinv_dot_, X_, nn_;  // n×n
   MatNN Z_, C_;                          // basis of range(Q) (right columns), scratch
   MatNN YU_, S_;                         // Y_i U_𝓡 and Y_i U_𝓡 Λ_𝓡^(−1/2) (first rank columns)
-  MatXN A_;                              // max m_i × n: B_i Z
+  MatXN A_, scratch_rows_;               // max m_i × n: B_i Z, scratch
   MatXN JR_, JRdot_;                     // m×n: B = J R⁻¹ and Ḃ for the whole stack
   VecN householder_workspace_;
   Vector<MatNN> Q_, Qdot_;  // r+1 weighted projectors
@@ -107,6 +107,7 @@ HierarchyKernel<N>::HierarchyKernel(int dof, const StackLayout& layout, double t
   int largest = 1;
   for (int mi : layout_.dims) largest = std::max(largest, mi);
   A_.setZero(largest, n);
+  scratch_rows_.setZero(largest, n);
   jbar_dot_rows_.setZero(largest, n);
   JR_.setZero(layout_.total, n);
   JRdot_.setZero(layout_.total, n);
@@ -250,10 +251,26 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   const auto B = JR_.template block<Mi, N>(o, 0, mi, n);
   const auto Bd = JRdot_.template block<Mi, N>(o, 0, mi, n);
   const bool unconstrained = out.total_rank == 0;
-  if (unconstrained)
+  // A task with more rows than the d DoF left takes its spectrum from the d×d
+  // problem of A = B_i Z (K_i = A Aᵀ), Z the orthonormal basis of range(Q_{i−1}):
+  // with Q_{i−1} = Z Zᵀ, Y_i = Z Aᵀ, and every product below with Y_i or K_i⁺
+  // in it has rank d (Fig. 6: the joint task, 7 rows, d = 1). They are formed
+  // as d outer products of vectors of compile-time size, a_k = B_i z_k.
+  const int d = free;
+  const bool factor = d >= 1 && d < mi && d <= TruncatedGramPinv::kSmallCapacity;
+  auto z = [&](int k) { return Z_.col(n - d + k); };  // z_k (n)
+  auto col = [&](MatXN& S, int k) { return S.col(k).template head<Mi>(mi); };  // (m_i)
+  auto A = A_.topLeftCorner(mi, d);
+  if (factor)
+    for (int k = 0; k < d; ++k) col(A_, k).noalias() = B * z(k);
+  if (unconstrained) {
     Y = B.transpose();
-  else
+  } else if (factor) {
+    Y.noalias() = z(0) * col(A_, 0).transpose();
+    for (int k = 1; k < d; ++k) Y.noalias() += z(k) * col(A_, k).transpose();
+  } else {
     set_product(Y, Q, B.transpose());
+  }
 
   // K_i = Y_iᵀ Y_i; the truncation at ε² of K_i is that of J̄_i R⁻¹ at ε.
   // Round-off floor: eigenvalues of K_i below max(m_i, n)·u·‖J_i R⁻¹‖² are
@@ -270,15 +287,27 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
     // Ẏ_i and K̇_i = Ẏ_iᵀ Y_i + Y_iᵀ Ẏ_i
     if (unconstrained) {
       Yd = Bd.transpose();
+    } else if (factor) {  // Q_{i−1} Ḃ_iᵀ = Z (Ḃ_i Z)ᵀ
+      set_product(Yd, Qd, B.transpose());
+      for (int k = 0; k < d; ++k) {
+        col(scratch_rows_, k).noalias() = Bd * z(k);
+        Yd.noalias() += z(k) * col(scratch_rows_, k).transpose();
+      }
     } else {
       set_product(Yd, Qd, B.transpose());
       add_product(Yd, Q, Bd.transpose());
     }
-    set_product(Kpd, Yd.transpose(), Y);
+    if (factor) {  // Ẏ_iᵀ Y_i = (Ẏ_iᵀ Z) Aᵀ
+      Kpd.setZero();
+      for (int k = 0; k < d; ++k) {
+        col(scratch_rows_, k).noalias() = Yd.transpose() * z(k);
+        Kpd.noalias() += col(scratch_rows_, k) * col(A_, k).transpose();
+      }
+    } else {
+      set_product(Kpd, Yd.transpose(), Y);
+    }
     Kd = Kpd + Kpd.transpose();
-    if (free >= 1 && free < mi && free <= TruncatedGramPinv::kSmallCapacity) {
-      auto A = A_.topLeftCorner(mi, free);  // K_i = A Aᵀ, A = B_i Z
-      set_product(A, B, Z_.rightCols(free));
+    if (factor) {
       g.decompose_factor(A);
       ++factored;
     } else {
@@ -304,8 +333,6 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   out.total_rank += rank;
   auto YU = YU_.leftCols(rank);  // Y_i U_𝓡: the retained directions, norms √λ_a
   set_product(YU, Y, g.retained_eigenvectors());
-  if (i + 1 < r && rank < free) remove_from_basis(YU, free);
-  free = std::max(free - rank, 0);  // rank ≤ free up to round-off; never negative
 
   // K_i⁺, d(K_i⁺), Π_i = K_i K_i⁺ and Π̇_i; the off-diagonal blocks of Π vanish by (10)
   auto Pi = out.Pi.template block<Mi, Mi>(o, o, mi, mi);
@@ -315,13 +342,36 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   g.derivatives(Kd, Kpd, Pi_dot);
 
   // (J̄_i R⁻¹)⁺ = Y_i K_i⁺ and its derivative; J̄_i⁺ = R⁻¹ Y_i K_i⁺ (2)
-  set_product(W, Y, Kp);
-  set_product(Wd, Yd, Kp);
-  add_product(Wd, Y, Kpd);
   auto pinv = jbar_pinv.template block<N, Mi>(0, o, n, mi);
   auto pinv_dot = jbar_pinv_dot.template block<N, Mi>(0, o, n, mi);
-  set_product(pinv, Rinv_, W);
-  set_product(pinv_dot, Rinv_dot_, W);
+  if (factor) {
+    // Y_i K_i⁺ = Σ z_k (K_i⁺ a_k)ᵀ, R⁻¹ Y_i K_i⁺ = Σ (R⁻¹ z_k)(K_i⁺ a_k)ᵀ, d(R⁻¹) alike,
+    // Y_i d(K_i⁺) = Σ z_k (d(K_i⁺) a_k)ᵀ (K_i⁺ and d(K_i⁺) are symmetric)
+    W.setZero();
+    pinv.setZero();
+    pinv_dot.setZero();
+    for (int k = 0; k < d; ++k) {
+      auto Ka = col(scratch_rows_, k);
+      Ka.noalias() = Kp * col(A_, k);
+      W.noalias() += z(k) * Ka.transpose();
+      nn_.col(k).noalias() = Rinv_ * z(k);
+      pinv.noalias() += nn_.col(k) * Ka.transpose();
+      nn_.col(k).noalias() = Rinv_dot_ * z(k);
+      pinv_dot.noalias() += nn_.col(k) * Ka.transpose();
+    }
+    set_product(Wd, Yd, Kp);
+    for (int k = 0; k < d; ++k) {
+      auto Kda = col(scratch_rows_, k);
+      Kda.noalias() = Kpd * col(A_, k);
+      Wd.noalias() += z(k) * Kda.transpose();
+    }
+  } else {
+    set_product(W, Y, Kp);
+    set_product(Wd, Yd, Kp);
+    add_product(Wd, Y, Kpd);
+    set_product(pinv, Rinv_, W);
+    set_product(pinv_dot, Rinv_dot_, W);
+  }
   add_product(pinv_dot, Rinv_, Wd);
 
   // (6) in weighted coordinates: Q_i = Q_{i−1} − Y_i K_i⁺ Y_iᵀ = Q_{i−1} − S Sᵀ
@@ -341,8 +391,25 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   // up to the discarded values; P_i, J̄_i⁺ and Π_i are the same for both.
   // Π_i Y_iᵀ is kept for jbar_dot().
   Eigen::Map<Eigen::Matrix<double, Mi, N>> PiYt(PiYt_[i].data(), mi, n);
-  set_product(PiYt, Pi, Y.transpose());
-  set_product(out.jbar.template block<Mi, N>(o, 0, mi, n), PiYt, R_);
+  auto jbar = out.jbar.template block<Mi, N>(o, 0, mi, n);
+  if (factor) {  // Π_i Y_iᵀ = Σ (Π_i a_k) z_kᵀ, Π_i Y_iᵀ R = Σ (Π_i a_k)(Rᵀ z_k)ᵀ
+    PiYt.setZero();
+    jbar.setZero();
+    for (int k = 0; k < d; ++k) {
+      auto Pa = col(scratch_rows_, k);
+      Pa.noalias() = Pi * col(A_, k);
+      PiYt.noalias() += Pa * z(k).transpose();
+      nn_.col(k).noalias() = R_.transpose() * z(k);
+      jbar.noalias() += Pa * nn_.col(k).transpose();
+    }
+  } else {
+    set_product(PiYt, Pi, Y.transpose());
+    set_product(jbar, PiYt, R_);
+  }
+
+  // the basis of what is left, last: the products above read Z as it was
+  if (i + 1 < r && rank < free) remove_from_basis(YU, free);
+  free = std::max(free - rank, 0);  // rank ≤ free up to round-off; never negative
 }
 
 template <int N>
