@@ -179,6 +179,14 @@ TEST_P(EulerAllSequences, InverseDerivativeMatchesFiniteDifferencesInAndOutOfThe
                                (2 * h);
     const Eigen::Matrix3d exact = euler_rate_matrix_inverse_dot(s, phi, phi_dot, band);
     EXPECT_LT((exact - fd).norm(), 1e-6 * (1.0 + fd.norm())) << to_string(s) << " σ = " << sigma;
+    // the combined form: the same three quantities, with φ̇ from an angular velocity
+    const Eigen::Vector3d omega = euler_rate_matrix(s, phi) * phi_dot;
+    const EulerRateInverse r = euler_rate_inverse_along(s, phi, omega, band);
+    const Eigen::Matrix3d Einv = euler_rate_matrix_inverse(s, phi, band);
+    EXPECT_EQ(r.inverse, Einv);
+    EXPECT_EQ(r.phi_dot, Einv * omega);
+    EXPECT_LT((r.inverse_dot - euler_rate_matrix_inverse_dot(s, phi, r.phi_dot, band)).norm(),
+              1e-14 * (1.0 + exact.norm()));
   }
   EXPECT_GT(inside, 50);
 }

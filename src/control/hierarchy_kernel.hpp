@@ -331,8 +331,10 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
     return;
   }
   out.total_rank += rank;
-  auto YU = YU_.leftCols(rank);  // Y_i U_𝓡: the retained directions, norms √λ_a
-  set_product(YU, Y, g.retained_eigenvectors());
+  // Y_i U_𝓡: the retained directions, norms √λ_a (column by column: rank ≤ m_i)
+  auto YU = YU_.leftCols(rank);
+  for (int k = 0; k < rank; ++k)
+    YU_.col(k).noalias() = Y * g.retained_eigenvectors().col(k).template head<Mi>(mi);
 
   // K_i⁺, d(K_i⁺), Π_i = K_i K_i⁺ and Π̇_i; the off-diagonal blocks of Π vanish by (10)
   auto Pi = out.Pi.template block<Mi, Mi>(o, o, mi, mi);
@@ -419,11 +421,12 @@ void HierarchyKernel<N>::update_projector(int i, int rank) {
   const int n = dof_, mi = layout_.dims[i];
   const Eigen::Map<const MatNM> Y(Y_[i].data(), n, mi), Yd(Ydot_[i].data(), n, mi),
       W(W_[i].data(), n, mi), Wd(Wdot_[i].data(), n, mi);
-  const auto YU = YU_.leftCols(rank);
-  auto S = S_.leftCols(rank);
-  S = YU * gram_[i].eigenvalues().head(rank).cwiseSqrt().cwiseInverse().asDiagonal();
+  // S S ᵀ as `rank` outer products s_k s_kᵀ, s_k = Y_i u_k / √λ_k
   Q_[i + 1] = Q_[i];
-  subtract_product(Q_[i + 1], S, S.transpose());
+  for (int k = 0; k < rank; ++k) {
+    S_.col(k) = YU_.col(k) / std::sqrt(gram_[i].eigenvalues()(k));
+    Q_[i + 1].noalias() -= S_.col(k) * S_.col(k).transpose();
+  }
   Qdot_[i + 1] = Qdot_[i];
   subtract_product(Qdot_[i + 1], Wd, Y.transpose());
   subtract_product(Qdot_[i + 1], W, Yd.transpose());

@@ -224,14 +224,34 @@ Eigen::Matrix3d euler_rate_matrix_inverse(EulerSequence sequence, const Eigen::V
   return A * elementary(c.i, phi(0)).transpose();
 }
 
+namespace {
+// E⁻¹ = A(b) R_i(a)ᵀ and d/dt R_i(a)ᵀ = −ȧ [e_i]× R_i(a)ᵀ
+Eigen::Matrix3d inverse_dot_from(const Chart& c, const Eigen::Matrix3d& A,
+                                 const Eigen::Matrix3d& dA_db, const Eigen::Matrix3d& RaT,
+                                 const Eigen::Vector3d& phi_dot) {
+  return phi_dot(1) * dA_db * RaT - phi_dot(0) * A * axis_cross_matrix(c.i) * RaT;
+}
+}  // namespace
+
 Eigen::Matrix3d euler_rate_matrix_inverse_dot(EulerSequence sequence, const Eigen::Vector3d& phi,
                                               const Eigen::Vector3d& phi_dot, double band) {
   const Chart& c = chart(sequence);
   Eigen::Matrix3d A, dA;
   inverse_local(c, phi(1), band, A, &dA);
+  return inverse_dot_from(c, A, dA, elementary(c.i, phi(0)).transpose(), phi_dot);
+}
+
+EulerRateInverse euler_rate_inverse_along(EulerSequence sequence, const Eigen::Vector3d& phi,
+                                          const Eigen::Vector3d& omega, double band) {
+  const Chart& c = chart(sequence);
+  Eigen::Matrix3d A, dA;
+  inverse_local(c, phi(1), band, A, &dA);
   const Eigen::Matrix3d RaT = elementary(c.i, phi(0)).transpose();
-  // E⁻¹ = A(b) R_i(a)ᵀ and d/dt R_i(a)ᵀ = −ȧ [e_i]× R_i(a)ᵀ
-  return phi_dot(1) * dA * RaT - phi_dot(0) * A * axis_cross_matrix(c.i) * RaT;
+  EulerRateInverse r;
+  r.inverse = A * RaT;
+  r.phi_dot = r.inverse * omega;
+  r.inverse_dot = inverse_dot_from(c, A, dA, RaT, r.phi_dot);
+  return r;
 }
 
 void euler_rates_from_angular(EulerSequence sequence, const Eigen::Vector3d& phi,

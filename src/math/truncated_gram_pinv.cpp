@@ -138,10 +138,13 @@ void TruncatedGramPinv::pinv(Eigen::Ref<Eigen::MatrixXd> out) {
     out(0, 0) = 1.0 / lambda_(0);
     return;
   }
-  const auto UR = U_.leftCols(rank_);
-  auto scaled = W_.topRows(rank_);  // Λ_𝓡⁻¹ U_𝓡ᵀ
-  scaled = lambda_.head(rank_).cwiseInverse().asDiagonal() * UR.transpose();
-  set_product(out, UR, scaled);
+  // Σ_a u_a u_aᵀ / λ_a: rank outer products (the rank is small, and a product
+  // with it as the inner run-time size costs more)
+  out.setZero();
+  for (int a = 0; a < rank_; ++a) {
+    t_ = U_.col(a) / lambda_(a);
+    out.noalias() += t_ * U_.col(a).transpose();
+  }
 }
 
 void TruncatedGramPinv::projector(Eigen::Ref<Eigen::MatrixXd> out) const {
@@ -153,8 +156,8 @@ void TruncatedGramPinv::projector(Eigen::Ref<Eigen::MatrixXd> out) const {
     out(0, 0) = 1.0;
     return;
   }
-  const auto UR = U_.leftCols(rank_);
-  set_product(out, UR, UR.transpose());
+  out.noalias() = U_.col(0) * U_.col(0).transpose();
+  for (int a = 1; a < rank_; ++a) out.noalias() += U_.col(a) * U_.col(a).transpose();
 }
 
 void TruncatedGramPinv::derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdot,
@@ -207,16 +210,17 @@ void TruncatedGramPinv::factor_derivatives(const Eigen::Ref<const Eigen::MatrixX
   const int r = rank_, d = factor_cols_;
   const auto UR = U_.leftCols(r);
   auto KU = W_.leftCols(r);  // K̇ u_a
-  set_product(KU, Kdot, UR);
+  for (int a = 0; a < r; ++a) KU.col(a).noalias() = Kdot * U_.col(a);
   auto HRR = H_.topLeftCorner(r, r);  // u_aᵀ K̇ u_b
-  set_product(HRR, UR.transpose(), KU);
-  // retained–retained block of d(K⁺): −H_ab / (λ_a λ_b); Π̇ has none
-  auto XRR = X_.topLeftCorner(r, r);
   for (int a = 0; a < r; ++a)
-    for (int b = 0; b < r; ++b) XRR(a, b) = -HRR(a, b) / (lambda_(a) * lambda_(b));
-  auto scaled = Y_.topRows(r);  // X_𝓡𝓡 U_𝓡ᵀ
-  set_product(scaled, XRR, UR.transpose());
-  set_product(pinv_dot, UR, scaled);
+    for (int b = 0; b < r; ++b) HRR(a, b) = U_.col(a).dot(KU.col(b));
+  // retained–retained block of d(K⁺): Σ_ab u_a (−H_ab / (λ_a λ_b)) u_bᵀ; Π̇ has none
+  pinv_dot.setZero();
+  for (int b = 0; b < r; ++b) {
+    t_ = U_.col(0) * (-HRR(0, b) / (lambda_(0) * lambda_(b)));
+    for (int a = 1; a < r; ++a) t_ += U_.col(a) * (-HRR(a, b) / (lambda_(a) * lambda_(b)));
+    pinv_dot.noalias() += t_ * U_.col(b).transpose();
+  }
   projector_dot.setZero();
   // retained–discarded: t_a = Σ_{j∈𝓓} u_j u_jᵀ K̇ u_a / (λ_a − λ_j)
   //   = (N K̇ u_a) / λ_a + Σ_{j<d, j∈𝓓} w_j (w_jᵀ K̇ u_a) / ((λ_a − λ_j) λ_a),

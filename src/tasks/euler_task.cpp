@@ -57,12 +57,9 @@ void EulerTask::update(const RobotModel& model, double) {
   const Eigen::Vector3d omega = R0T * (Jw * model.qd());
   value_ = phi;
   // J = E⁻¹ R₀ᵀ J_ω; J̇ by the product rule, with φ̇ = E⁻¹ R₀ᵀ ω
-  const Eigen::Matrix3d Einv = euler_rate_matrix_inverse(sequence_, phi, singular_band_);
-  const Eigen::Vector3d phi_dot = Einv * omega;
-  const Eigen::Matrix3d Einv_dot =
-      euler_rate_matrix_inverse_dot(sequence_, phi, phi_dot, singular_band_);
-  const Eigen::Matrix3d A = Einv * R0T;
-  const Eigen::Matrix3d A_dot = Einv_dot * R0T;
+  const EulerRateInverse E = euler_rate_inverse_along(sequence_, phi, omega, singular_band_);
+  const Eigen::Matrix3d A = E.inverse * R0T;
+  const Eigen::Matrix3d A_dot = E.inverse_dot * R0T;
   jacobian_.noalias() = A * Jw;
   jacobian_dot_.noalias() = A_dot * Jw;
   jacobian_dot_.noalias() += A * Jw_dot;

@@ -112,6 +112,17 @@ Eigen::Matrix3d euler_rate_matrix_inverse_dot(EulerSequence sequence, const Eige
                                               const Eigen::Vector3d& phi_dot,
                                               double band = kDefaultEulerSingularBand);
 
+/// E(φ)⁻¹, the rates φ̇ = E(φ)⁻¹ ω of an angular velocity ω and d(E⁻¹)/dt along
+/// them: the two functions above with the trigonometry of φ done once (what a
+/// task on the chart needs every step).
+struct EulerRateInverse {
+  Eigen::Matrix3d inverse, inverse_dot;
+  Eigen::Vector3d phi_dot;
+};
+EulerRateInverse euler_rate_inverse_along(EulerSequence sequence, const Eigen::Vector3d& phi,
+                                          const Eigen::Vector3d& omega,
+                                          double band = kDefaultEulerSingularBand);
+
 /// Angle rates and accelerations of an orientation trajectory with world-frame
 /// angular velocity ω and acceleration ω̇:
 ///   φ̇ = E⁻¹ ω,   φ̈ = E⁻¹ (ω̇ − Ė(φ, φ̇) φ̇)
