@@ -168,12 +168,19 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
       Rinv_(i, j) = -sum / R_(i, i);
     }
   }
-  set_product(nn_, Mdot, Rinv_);
-  set_product(X_, Rinv_.transpose(), nn_);
-  X_.template triangularView<Eigen::StrictlyLower>().setZero();
-  X_.diagonal() *= 0.5;
-  set_product(Rinv_dot_, Rinv_, X_);
-  Rinv_dot_ = -Rinv_dot_;
+  // with the triangles: Ṁ R⁻¹ column j from the first j + 1 columns of Ṁ; of
+  // R⁻ᵀ(Ṁ R⁻¹) only the upper triangle (Φ), row i of R⁻ᵀ having i + 1 entries;
+  // d(R⁻¹) = −R⁻¹ X, upper triangular, column j from the first j + 1 of R⁻¹
+  const Eigen::Map<const MatNN, 0, Stride> Md(Mdot.data(), n, n, Stride(Mdot.outerStride()));
+  X_.setZero();
+  for (int j = 0; j < n; ++j) {
+    nn_.col(j) = Md.col(0) * Rinv_(0, j);
+    for (int k = 1; k <= j; ++k) nn_.col(j) += Md.col(k) * Rinv_(k, j);
+    for (int i = 0; i <= j; ++i) X_(i, j) = Rinv_.col(i).head(i + 1).dot(nn_.col(j).head(i + 1));
+    X_(j, j) *= 0.5;
+    Rinv_dot_.col(j) = Rinv_.col(0) * -X_(0, j);
+    for (int k = 1; k <= j; ++k) Rinv_dot_.col(j) -= Rinv_.col(k) * X_(k, j);
+  }
 
   // B_i = J_i R⁻¹ and Ḃ_i = J̇_i R⁻¹ + J_i d(R⁻¹) of every task, by runs of
   // consecutive tasks (one product each instead of one per task). A joint task
@@ -182,9 +189,19 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
   auto finish_run = [&](int end) {
     if (end == run) return;
     auto rows = [&](auto& A) { return A.middleRows(run, end - run); };
-    set_product(rows(JR_), rows(J), Rinv_);
-    set_product(rows(JRdot_), rows(Jdot), Rinv_);
-    add_product(rows(JRdot_), rows(J), Rinv_dot_);
+    auto B = rows(JR_), Bd = rows(JRdot_);
+    const auto Jr = rows(J), Jdr = rows(Jdot);
+    // R⁻¹ and d(R⁻¹) = −R⁻¹X are upper triangular: column j of B is a
+    // combination of the first j + 1 columns of J (half the products of a full one)
+    for (int j = 0; j < n; ++j) {
+      auto b = B.col(j), bd = Bd.col(j);
+      b = Jr.col(0) * Rinv_(0, j);
+      bd = Jdr.col(0) * Rinv_(0, j) + Jr.col(0) * Rinv_dot_(0, j);
+      for (int k = 1; k <= j; ++k) {
+        b += Jr.col(k) * Rinv_(k, j);
+        bd += Jdr.col(k) * Rinv_(k, j) + Jr.col(k) * Rinv_dot_(k, j);
+      }
+    }
   };
   for (int i = 0; i < r; ++i) {
     const int o = layout_.offsets[i], mi = layout_.dims[i];
