@@ -37,7 +37,10 @@
 // range(Q_{i−1}), d = n − Σ ranks, is kept alongside (Householder reflections
 // remove each task's retained directions): a task with more rows than that
 // freedom (typically the final joint task, m_i = n, d ≪ n) gets its spectrum
-// from the d×d matrix (B_i Z)ᵀ(B_i Z) instead of the m_i×m_i K_i.
+// from the d×d matrix (B_i Z)ᵀ(B_i Z) instead of the m_i×m_i K_i, and, as
+// Q_{i−1} = Z Zᵀ, forms its products with Y_i = Z (B_i Z)ᵀ at rank d. A task
+// with ‖Y_i‖_F < ε has rank 0 from its eigenvalues alone. T of (15) is not
+// formed: the laws apply T⁻¹ by forward substitution (form_transformation()).
 
 #include <memory>
 
