@@ -88,7 +88,6 @@ class HierarchyKernel final : public HierarchyKernelBase {
   MatNN YU_, S_;                         // Y_i U_𝓡 and Y_i U_𝓡 Λ_𝓡^(−1/2) (first rank columns)
   MatXN A_, scratch_rows_;               // max m_i × n: B_i Z, scratch
   MatXN JR_, JRdot_;                     // m×n: B = J R⁻¹ and Ḃ for the whole stack
-  VecN householder_workspace_;
   Vector<MatNN> Q_, Qdot_;  // r+1 weighted projectors
   std::vector<TruncatedGramPinv> gram_;
   mutable MatXN jbar_dot_rows_;  // max m_i × n: scratch of jbar_dot()
@@ -111,7 +110,6 @@ HierarchyKernel<N>::HierarchyKernel(int dof, const StackLayout& layout, double t
   jbar_dot_rows_.setZero(largest, n);
   JR_.setZero(layout_.total, n);
   JRdot_.setZero(layout_.total, n);
-  householder_workspace_.setZero(n);
   R_.setIdentity();
   Rinv_.setIdentity();
   Q_.assign(r + 1, MatNN::Zero(n, n));
@@ -397,8 +395,12 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   // with S = Y_i U_𝓡 Λ_𝓡^(−1/2) (n×rank: exactly symmetric, and cheaper than
   // Y_i K_i⁺ Y_iᵀ when the rank is below m_i); Q̇_i = Q̇_{i−1} − d(Y_i K_i⁺) Y_iᵀ − Y_i K_i⁺ Ẏ_iᵀ
   // No task reads Q_r after the last one: it is formed only if asked for
-  // (projector(r)).
-  if (i + 1 < r) {
+  // (projector(r)). Once the ranks add up to n, Q_i = 0 and Q̇_i = 0 exactly
+  // (Proposition 3), which the subtraction would give only up to round-off.
+  if (out.total_rank >= n) {
+    Q_[i + 1].setZero();
+    Qdot_[i + 1].setZero();
+  } else if (i + 1 < r) {
     update_projector<Mi>(i, rank);
   } else {
     last_rank_ = rank;
@@ -457,18 +459,29 @@ void HierarchyKernel<N>::remove_from_basis(const Retained& YU, int free) {
   // reflections H with Hᵀ C = [R; 0] give Z H, whose first `rank` columns span
   // them and whose last free − rank columns span what is left.
   const int rank = static_cast<int>(YU.cols());
-  auto Z = Z_.rightCols(free);
   auto C = C_.topLeftCorner(free, rank);
-  set_product(C, Z.transpose(), YU);
-  double* workspace = householder_workspace_.data();
+  const int first = dof_ - free;  // Z = Z_.rightCols(free) starts at this column
+  for (int k = 0; k < rank; ++k)
+    for (int j = 0; j < free; ++j) C(j, k) = Z_.col(first + j).dot(YU.col(k));
+  // H = E − τ v vᵀ, v = (1, essential), applied to the columns of C right of k
+  // and to the columns k… of Z, one n-vector at a time (fixed size)
   for (int k = 0; k < rank; ++k) {
     auto column = C.col(k).tail(free - k);
     double tau = 0.0, beta = 0.0;
     column.makeHouseholderInPlace(tau, beta);
     const auto essential = column.tail(free - k - 1);
-    if (k + 1 < rank)
-      C.bottomRightCorner(free - k, rank - k - 1).applyHouseholderOnTheLeft(essential, tau, workspace);
-    Z.rightCols(free - k).applyHouseholderOnTheRight(essential, tau, workspace);
+    for (int c = k + 1; c < rank; ++c) {
+      auto target = C.col(c).tail(free - k);
+      const double h = tau * (target(0) + essential.dot(target.tail(free - k - 1)));
+      target(0) -= h;
+      target.tail(free - k - 1) -= h * essential;
+    }
+    auto w = nn_.col(0);  // τ Z v
+    w = Z_.col(first + k);
+    for (int j = 0; j < free - k - 1; ++j) w += essential(j) * Z_.col(first + k + 1 + j);
+    w *= tau;
+    Z_.col(first + k) -= w;
+    for (int j = 0; j < free - k - 1; ++j) Z_.col(first + k + 1 + j) -= essential(j) * w;
   }
 }
 
