@@ -174,7 +174,7 @@ TEST(TrackingLaw, AgreesWithTheDenseTranscription) {
 // The [13] baseline hands the law J̄⁻¹ with T = J J̄⁻¹ in full: the law's
 // forward substitution reads only the blocks below the diagonal, which are all
 // there is (J_i J̄⁻¹_j = 0 for j > i, J_i J̄⁻¹_i = E).
-TEST(TrackingLaw, BaselineTransformationIsLowerBlockTriangular) {
+TEST(TrackingLaw, AgreesWithTheDenseTranscriptionOnTheBaseline) {
   std::mt19937 rng(32);
   for (int trial = 0; trial < 20; ++trial) {
     const int n = 7;

@@ -56,7 +56,7 @@ class Hierarchy final : public TaskSpaceDecomposition {
  public:
   /// Which compiled form of the computation runs (both compute the same
   /// thing): `automatic` takes one compiled for the robot's n where the
-  /// library has it (n = 6, 7; about a quarter faster in Fig. 6), and the
+  /// library has it (n = 6, 7; about a third faster in Fig. 6), and the
   /// run-time-size one otherwise; `dynamic` always the latter (to compare them).
   enum class Kernel { automatic, dynamic };
 

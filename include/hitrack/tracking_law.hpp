@@ -81,7 +81,8 @@ class TrackingLaw {
   std::vector<double> damping_factor_;  // per task; 0 where D′ is fixed
   // m-vectors, read and written by blocks: w, ẇ, x̃̇ = J q̇ − ẋ_d, v̇_r, f, scratch
   Eigen::VectorXd w_, wdot_, xtilde_dot_, vr_dot_, f_, a_, b_;
-  Eigen::MatrixXd nv_;  // n×7: the accumulated n-vectors and scratch
+  static constexpr int kPassVectors = 7;  // u, u2, y, p, p_dot and two scratch (Pass)
+  Eigen::MatrixXd nv_;                    // n × kPassVectors
 };
 
 }  // namespace hitrack

@@ -3,9 +3,10 @@
 // written once over the number of joints N: N = Eigen::Dynamic for any n, or a
 // compile-time n. At n ≈ 7 a step is some two hundred products of n×n, n×m_i
 // and m_i×m_i matrices; with n fixed at compile time Eigen unrolls their inner
-// loops, which takes about a quarter off the hierarchy's time (Fig. 6:
-// BM_ControlStep/fig6/hierarchy against …/hierarchy_dynamic, 12.3 against
-// 16.3 µs in one run). The per-task sizes m_i stay run-time sizes.
+// loops, which takes about a third off the hierarchy's time (Fig. 6:
+// BM_ControlStep/fig6/hierarchy against …/hierarchy_dynamic, 5.83 against
+// 8.82 µs in one run). Each task's products are compiled for its m_i too where
+// it is a common one (decompose_task<Mi>: 1, 2, 3, 6, n), in both kernels.
 
 #include <limits>
 #include <memory>

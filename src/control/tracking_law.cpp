@@ -24,7 +24,7 @@ TrackingLaw::TrackingLaw(int dof, StackLayout layout, const std::vector<LawGains
     }
   }
   for (Eigen::VectorXd* v : {&w_, &wdot_, &xtilde_dot_, &vr_dot_, &f_, &a_, &b_}) v->setZero(m);
-  nv_.setZero(n, 7);
+  nv_.setZero(n, kPassVectors);
 }
 
 // One evaluation of the law, with the joint count N fixed at compile time

@@ -12,22 +12,15 @@ namespace {
 
 // The eigenproblem of a symmetric k×k matrix (lower triangle read) by Eigen's
 // tridiagonal QL solver compiled for that k: k = 2, 3 (the orientation and
-// planar tasks) without the overhead of run-time sizes.
+// planar tasks) without the overhead of run-time sizes. Eigenvalues descending;
+// the eigenvectors into V's columns unless `options` is EigenvaluesOnly.
 template <int k, typename Matrix, typename Vectors>
-void fixed_size_eigen(const Matrix& G, Eigen::VectorXd& lambda, Vectors& V) {
+void fixed_size_eigen(const Matrix& G, Eigen::VectorXd& lambda, Vectors& V, int options) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, k, k>> es(
-      G.template topLeftCorner<k, k>());
-  for (int a = 0; a < k; ++a) {
-    lambda(a) = es.eigenvalues()(k - 1 - a);
-    V.col(a) = es.eigenvectors().col(k - 1 - a);
-  }
-}
-
-template <int k, typename Matrix>
-void fixed_size_eigenvalues(const Matrix& G, Eigen::VectorXd& lambda) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, k, k>> es(
-      G.template topLeftCorner<k, k>(), Eigen::EigenvaluesOnly);
+      G.template topLeftCorner<k, k>(), options);
   for (int a = 0; a < k; ++a) lambda(a) = es.eigenvalues()(k - 1 - a);
+  if (options == Eigen::ComputeEigenvectors)
+    for (int a = 0; a < k; ++a) V.col(a) = es.eigenvectors().col(k - 1 - a);
 }
 
 }  // namespace
@@ -51,15 +44,14 @@ TruncatedGramPinv::TruncatedGramPinv(int dim)
 }
 
 template <typename Vectors>
-void TruncatedGramPinv::small_eigen(const SmallMatrix& G, Vectors&& V) {
+void TruncatedGramPinv::small_eigen(const SmallMatrix& G, Vectors&& V, int options) {
   const int k = static_cast<int>(G.rows());
-  if (k == 2) return fixed_size_eigen<2>(G, lambda_, V);
-  if (k == 3) return fixed_size_eigen<3>(G, lambda_, V);
-  small_.compute(G);
-  for (int a = 0; a < k; ++a) {  // ascending → descending
-    lambda_(a) = small_.eigenvalues()(k - 1 - a);
-    V.col(a) = small_.eigenvectors().col(k - 1 - a);
-  }
+  if (k == 2) return fixed_size_eigen<2>(G, lambda_, V, options);
+  if (k == 3) return fixed_size_eigen<3>(G, lambda_, V, options);
+  small_.compute(G, options);
+  for (int a = 0; a < k; ++a) lambda_(a) = small_.eigenvalues()(k - 1 - a);  // ascending → descending
+  if (options == Eigen::ComputeEigenvectors)
+    for (int a = 0; a < k; ++a) V.col(a) = small_.eigenvectors().col(k - 1 - a);
 }
 
 void TruncatedGramPinv::decompose(const Eigen::Ref<const Eigen::MatrixXd>& K) {
@@ -91,10 +83,7 @@ void TruncatedGramPinv::decompose_eigenvalues(const Eigen::Ref<const Eigen::Matr
   rank_ = 0;
   factor_cols_ = 0;
   small_input_ = K;
-  if (dim_ == 2) return fixed_size_eigenvalues<2>(small_input_, lambda_);
-  if (dim_ == 3) return fixed_size_eigenvalues<3>(small_input_, lambda_);
-  small_.compute(small_input_, Eigen::EigenvaluesOnly);
-  for (int a = 0; a < dim_; ++a) lambda_(a) = small_.eigenvalues()(dim_ - 1 - a);
+  small_eigen(small_input_, U_, Eigen::EigenvaluesOnly);
 }
 
 void TruncatedGramPinv::decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>& A) {

@@ -84,9 +84,9 @@ class TruncatedGramPinv {
   using SmallMatrix =
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmallCapacity, kSmallCapacity>;
   /// Eigenvalues of the symmetric k×k G (2 ≤ k ≤ 8) descending into lambda_,
-  /// their eigenvectors into the columns of V.
+  /// their eigenvectors into the columns of V (not with Eigen::EigenvaluesOnly).
   template <typename Vectors>
-  void small_eigen(const SmallMatrix& G, Vectors&& V);
+  void small_eigen(const SmallMatrix& G, Vectors&& V, int options = Eigen::ComputeEigenvectors);
   void factor_derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdot,
                           Eigen::Ref<Eigen::MatrixXd> pinv_dot,
                           Eigen::Ref<Eigen::MatrixXd> projector_dot);
