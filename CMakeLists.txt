@@ -23,35 +23,47 @@ find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(mujoco REQUIRED)
 
-# ---------------------------------------------------------------- library
-# One source file per concept, one folder per layer (see README "Layout").
-file(GLOB_RECURSE HITRACK_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
-add_library(hitrack SHARED ${HITRACK_SOURCES})
-add_library(hitrack::hitrack ALIAS hitrack)
-target_include_directories(hitrack PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hitrack
-  PUBLIC Eigen3::Eigen
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json mujoco::mujoco
-          ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
-target_include_directories(hitrack SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
-target_compile_options(hitrack PRIVATE -Wall -Wextra -Wpedantic)
-target_compile_definitions(hitrack PRIVATE
-  HITRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-set_target_properties(hitrack PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+# ---------------------------------------------------------------- warnings
+# -Wall -Wextra -Wpedantic on every target of the project; CI turns them into
+# errors (scripts/test.sh), a user's build does not fail on a newer compiler's
+# new warning.
+option(HITRACK_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+function(hitrack_target_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic
+    $<$<BOOL:${HITRACK_WARNINGS_AS_ERRORS}>:-Werror>)
+endfunction()
+
+# ---------------------------------------------------------------- sanitizers
+# e.g. -DHITRACK_SANITIZERS=address,undefined (scripts/test.sh builds the suite
+# so, with clang, in a second build folder). Every target is instrumented; a
+# sanitizer report fails the test that triggered it.
+set(HITRACK_SANITIZERS "" CACHE STRING "Comma-separated -fsanitize= list (empty: none)")
+if(HITRACK_SANITIZERS)
+  add_compile_options(-fsanitize=${HITRACK_SANITIZERS} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${HITRACK_SANITIZERS})
+endif()
+
+# ---------------------------------------------------------------- libraries
+add_subdirectory(src)
 
 # ---------------------------------------------------------------- command-line tool
-file(GLOB HITRACK_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/*.cpp)
-add_executable(hitrack_cli ${HITRACK_APP_SOURCES})
+add_executable(hitrack_cli
+  apps/demo_command.cpp
+  apps/main.cpp
+  apps/model_check_command.cpp
+  apps/run_command.cpp
+  apps/run_support.cpp)
+hitrack_target_warnings(hitrack_cli)
 set_target_properties(hitrack_cli PROPERTIES OUTPUT_NAME hitrack)
-target_link_libraries(hitrack_cli PRIVATE hitrack CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp)
+target_link_libraries(hitrack_cli PRIVATE hitrack_tools CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_definitions(hitrack_cli PRIVATE
   HITRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HITRACK_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/hitrack")
 
 # ---------------------------------------------------------------- install + package config
-install(TARGETS hitrack hitrack_cli EXPORT hitrackTargets
+install(TARGETS hitrack_core hitrack_urdf hitrack_sim hitrack_io hitrack_tools hitrack
+  hitrack_cli EXPORT hitrackTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

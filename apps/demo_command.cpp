@@ -22,9 +22,9 @@
 
 #include "commands.hpp"
 #include "hitrack/io/demo_manifest.hpp"
-#include "hitrack/io/plot_runner.hpp"
+#include "hitrack/tools/plot_runner.hpp"
 #include "hitrack/io/scenario.hpp"
-#include "hitrack/io/staged_directory.hpp"
+#include "hitrack/tools/staged_directory.hpp"
 #include "run_support.hpp"
 
 namespace hitrack::cli {

@@ -1,7 +1,7 @@
 // `hitrack model-check URDF --base B --tip T [--samples N] [--seed S] [--json]`
 //
 // Compares the URDF/KDL model with MuJoCo's reading of the same URDF on random
-// states inside the joint limits (see hitrack/io/model_check.hpp) and prints
+// states inside the joint limits (see hitrack/tools/model_check.hpp) and prints
 // the largest relative error of M, C q̇ + g, g, the tip pose and the tip
 // Jacobian, the worst states and, on failure, what disagrees.
 //
@@ -15,7 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "hitrack/io/model_check.hpp"
+#include "hitrack/tools/model_check.hpp"
 
 namespace hitrack::cli {
 

@@ -12,7 +12,7 @@
 
 #include "commands.hpp"
 #include "hitrack/io/scenario.hpp"
-#include "hitrack/io/staged_directory.hpp"
+#include "hitrack/tools/staged_directory.hpp"
 #include "run_support.hpp"
 
 namespace hitrack::cli {

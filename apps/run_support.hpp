@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "hitrack/io/run_output.hpp"
+#include "hitrack/tools/run_output.hpp"
 
 namespace hitrack::cli {
 

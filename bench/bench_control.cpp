@@ -19,7 +19,7 @@
 //
 // The phases that need an untimed preparation per iteration (tasks,
 // task_updates, law) use manual timing (two steady_clock reads per
-// iteration, about 20–40 ns).
+// iteration, small against the phases they time).
 //
 //   ./build/bench/hitrack_bench --benchmark_filter=ControlStep --benchmark_format=json
 #include <benchmark/benchmark.h>
@@ -31,10 +31,10 @@
 #include <string>
 #include <vector>
 
-#include "hitrack/hierarchy.hpp"
+#include "hitrack/control/hierarchy.hpp"
 #include "hitrack/io/scenario.hpp"
 #include "hitrack/math/truncated_gram_pinv.hpp"
-#include "hitrack/tracking_law.hpp"
+#include "hitrack/control/tracking_law.hpp"
 #include "hitrack/sim/simulator.hpp"
 
 namespace {

@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "hitrack/controller.hpp"
-#include "hitrack/hierarchy.hpp"
+#include "hitrack/control/controller.hpp"
+#include "hitrack/control/hierarchy.hpp"
 #include "hitrack/model/native_model.hpp"
 #include "hitrack/tasks/euler_task.hpp"
 #include "hitrack/tasks/joint_task.hpp"

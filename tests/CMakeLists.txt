@@ -4,33 +4,41 @@ include(GoogleTest)
 # Every tests/test_*.cpp is its own executable (so that, e.g., the allocation
 # test can replace the global operator new without affecting the others).
 file(GLOB HITRACK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-# The real-time core (everything a control step runs), compiled a second time
-# into the allocation test with Eigen's allocation guard.
-set(HITRACK_CORE_SOURCES ${HITRACK_SOURCES})
-list(FILTER HITRACK_CORE_SOURCES INCLUDE REGEX
-  "/src/(math|tasks|reference|control|baselines)/|/src/model/(robot_model|planar_arm)\\.cpp|/src/sim/(model_plant|simulator)\\.cpp")
+# The real-time core compiled a second time, from hitrack_core's own source
+# list, with Eigen's allocation guard and assertions on: for the allocation
+# test only (the rest of the suite uses the libraries).
+if(NOT HITRACK_SANITIZERS)
+  get_target_property(hitrack_core_sources hitrack_core SOURCES)
+  add_library(hitrack_core_checked OBJECT EXCLUDE_FROM_ALL ${hitrack_core_sources}
+    # the plant the allocation test steps with the controller (hitrack_sim,
+    # Eigen only)
+    ${PROJECT_SOURCE_DIR}/src/sim/model_plant.cpp)
+  target_include_directories(hitrack_core_checked PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  target_compile_definitions(hitrack_core_checked PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+  target_compile_options(hitrack_core_checked PUBLIC -UNDEBUG)
+  target_link_libraries(hitrack_core_checked PUBLIC Eigen3::Eigen)
+  hitrack_target_warnings(hitrack_core_checked)
+endif()
+
+# ctest labels: "allocation" (the counting malloc cannot stand beside a
+# sanitizer's, so that test is not built in a sanitizer build), "package" (an
+# outside project built against the installed tree), "study" (long parameter
+# studies: Release run only), "unit" for the rest.
 foreach(src ${HITRACK_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  if(name STREQUAL "test_allocation")
-    # Built from the library sources with Eigen's allocation guard and
-    # assertions enabled (see the test); the rest of the suite uses the library.
-    add_executable(${name} ${src} ${HITRACK_CORE_SOURCES})
-    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/include)
-    target_compile_definitions(${name} PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-    target_compile_options(${name} PRIVATE -UNDEBUG)
-    target_link_libraries(${name} PRIVATE Eigen3::Eigen)
-    list(LENGTH HITRACK_CORE_SOURCES core_count)
-    if(core_count LESS 10)
-      message(FATAL_ERROR "the core source filter of test_allocation matched only ${core_count} files")
-    endif()
+  set(label unit)
+  if(name STREQUAL "test_allocation" AND HITRACK_SANITIZERS)
+    continue()
+  elseif(name STREQUAL "test_allocation")
+    set(label allocation)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE hitrack_core_checked)
   else()
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE hitrack)
   endif()
-  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main
-                        yaml-cpp nlohmann_json::nlohmann_json mujoco::mujoco
-                        ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
-  target_include_directories(${name} SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+  hitrack_target_warnings(${name})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     HITRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -39,7 +47,7 @@ foreach(src ${HITRACK_TEST_SOURCES})
   if(name MATCHES "cli|model_check|demo")
     add_dependencies(${name} hitrack_cli)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${label})
 endforeach()
 
 # The installed package is usable from an outside project (find_package(hitrack)).
@@ -47,4 +55,10 @@ add_test(NAME package_find_package
   COMMAND ${CMAKE_COMMAND}
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_package.cmake)
-set_tests_properties(package_find_package PROPERTIES TIMEOUT 600)
+set_tests_properties(package_find_package PROPERTIES TIMEOUT 600 LABELS package)
+
+# The real-time core library depends on nothing but Eigen and the C++ runtime.
+add_test(NAME package_core_dependencies
+  COMMAND ${CMAKE_COMMAND} -DCORE_LIBRARY=$<TARGET_FILE:hitrack_core>
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_core_dependencies.cmake)
+set_tests_properties(package_core_dependencies PROPERTIES LABELS package)

@@ -11,7 +11,7 @@
 #include <Eigen/Cholesky>
 
 #include "hitrack/math/truncated_pinv.hpp"
-#include "hitrack/stack_decomposition.hpp"
+#include "hitrack/control/stack_decomposition.hpp"
 
 namespace hitrack::test {
 

@@ -23,7 +23,7 @@
 
 #include <gtest/gtest.h>
 
-#include "hitrack/controller.hpp"
+#include "hitrack/control/controller.hpp"
 #include "hitrack/math/orientation_error.hpp"
 #include "hitrack/reference/task_mapped_reference.hpp"
 #include "hitrack/reference/waypoint_trajectory.hpp"

@@ -10,9 +10,9 @@
 #include <cstdlib>
 #include <new>
 
-#include "hitrack/hierarchy.hpp"
+#include "hitrack/control/hierarchy.hpp"
 #include "hitrack/reference/mapped_joint_trajectory.hpp"
-#include "hitrack/tracking_law.hpp"
+#include "hitrack/control/tracking_law.hpp"
 #include "hitrack/reference/task_mapped_reference.hpp"
 #include "hitrack/reference/waypoint_trajectory.hpp"
 #include "hitrack/sim/model_plant.hpp"
@@ -100,6 +100,32 @@ TEST(Allocation, BaselineStepAllocatesNothingUpToTheSingularity) {
   }
   EXPECT_EQ(status, StepStatus::singular);
   EXPECT_EQ(allocations, 0);
+}
+
+// Inputs of the wrong size are refused by a size check: no resize of the
+// model's copy of q, no allocation, τ untouched.
+TEST(Allocation, InputsOfTheWrongSizeAreRefusedWithoutAllocating) {
+  for (const char* controller : {"hierarchical", "dietrich_ott"}) {
+    auto c = fig4d(controller, std::string(controller) == "hierarchical");
+    Eigen::VectorXd tau = Eigen::VectorXd::Zero(2), tau3 = Eigen::VectorXd::Zero(3);
+    const Eigen::VectorXd q2 = Eigen::Vector2d(-0.05, 1.15), qd2 = Eigen::Vector2d::Zero();
+    const Eigen::VectorXd q3 = Eigen::VectorXd::Ones(3), q1 = Eigen::VectorXd::Ones(1);
+    long allocations = 0;
+    std::vector<StepStatus> statuses;
+    statuses.reserve(4);
+    {
+      Counting counting;
+      statuses.push_back(c->step(0.0, q3, qd2, tau));
+      statuses.push_back(c->step(0.0, q1, qd2, tau));
+      statuses.push_back(c->step(0.0, q2, q3, tau));
+      statuses.push_back(c->step(0.0, q2, qd2, tau3));
+      allocations += g_allocations;
+    }
+    EXPECT_EQ(allocations, 0) << controller;
+    EXPECT_EQ(statuses, std::vector<StepStatus>(4, StepStatus::invalid_input)) << controller;
+    EXPECT_EQ(tau, Eigen::Vector2d::Zero());
+    EXPECT_EQ(tau3, Eigen::Vector3d::Zero());
+  }
 }
 
 // References sharing one evaluation of q_d (the first evaluation at each t

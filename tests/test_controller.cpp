@@ -125,3 +125,50 @@ TEST(ControllerStep, BaselineAtTheStretchedArmIsSingularWithAFiniteCommand) {
   EXPECT_TRUE(tau.allFinite());
   EXPECT_EQ(p->diagnostics().ranks[0], 1);
 }
+
+// q, q̇ or τ of another size: before the check, q reached RobotModel::update,
+// which resized its copy (an allocation) and the backend then read past the
+// end of it. Now nothing is computed, τ is not written, the diagnostics keep
+// the last step.
+TEST(ControllerStep, InputsOfTheWrongSizeAreRefusedBeforeAnythingIsTouched) {
+  auto arm = fig4_arm();
+  for (const char* name : {"hierarchical", "dietrich_ott"}) {
+    SCOPED_TRACE(name);
+    auto c = make_controller(name, arm, {joint_entry(arm, Eigen::Vector2d(0.3, 0.2))});
+    Eigen::VectorXd tau(2);
+    ASSERT_EQ(c->step(0.0, Eigen::Vector2d(0.1, 0.5), Eigen::Vector2d::Zero(), tau),
+              StepStatus::ok);
+    const Eigen::VectorXd tau_ok = tau;
+    const Eigen::VectorXd x_ok = c->diagnostics().x;
+    const Eigen::VectorXd q_model = c->model().q();
+    const Eigen::VectorXd q3 = Eigen::Vector3d(1, 2, 3), q1 = Eigen::VectorXd::Constant(1, 1.0);
+    const Eigen::VectorXd q2 = Eigen::Vector2d(0.7, -0.4), qd2 = Eigen::Vector2d(0.1, 0.1);
+    EXPECT_EQ(c->step(0.1, q3, qd2, tau), StepStatus::invalid_input);
+    EXPECT_EQ(c->step(0.1, q1, qd2, tau), StepStatus::invalid_input);
+    EXPECT_EQ(c->step(0.1, q2, q3, tau), StepStatus::invalid_input);
+    EXPECT_EQ(c->step(0.1, q2, Eigen::VectorXd(), tau), StepStatus::invalid_input);
+    Eigen::VectorXd tau3 = Eigen::Vector3d(7, 8, 9);
+    EXPECT_EQ(c->step(0.1, q2, qd2, tau3), StepStatus::invalid_input);
+    EXPECT_EQ(tau3, Eigen::Vector3d(7, 8, 9));
+    EXPECT_EQ(tau, tau_ok);
+    EXPECT_EQ(c->diagnostics().status, StepStatus::ok);
+    EXPECT_EQ(c->diagnostics().x, x_ok);
+    EXPECT_EQ(c->model().q(), q_model);
+    EXPECT_STREQ(to_string(StepStatus::invalid_input), "invalid_input");
+    // and the next well-formed step goes on as before
+    EXPECT_EQ(c->step(0.1, q2, qd2, tau), StepStatus::ok);
+    EXPECT_NE(tau, tau_ok);
+  }
+}
+
+TEST(RobotModelUpdate, RefusesStatesOfTheWrongSize) {
+  auto arm = fig4_arm();
+  ASSERT_TRUE(arm->update(Eigen::Vector2d(0.1, 0.5), Eigen::Vector2d(0.2, 0.0)));
+  const Eigen::MatrixXd M = arm->inertia();
+  EXPECT_FALSE(arm->update(Eigen::Vector3d(1, 2, 3), Eigen::Vector2d(0, 0)));
+  EXPECT_FALSE(arm->update(Eigen::Vector2d(1, 2), Eigen::VectorXd::Zero(1)));
+  EXPECT_FALSE(arm->update_kinematics(Eigen::VectorXd::Zero(4), Eigen::Vector2d(0, 0)));
+  EXPECT_EQ(arm->q(), Eigen::Vector2d(0.1, 0.5));
+  EXPECT_EQ(arm->qd(), Eigen::Vector2d(0.2, 0.0));
+  EXPECT_EQ(arm->inertia(), M);
+}

@@ -3,7 +3,7 @@
 // every derivative of the hierarchy against central differences at fixed rank.
 #include <gtest/gtest.h>
 
-#include "hitrack/hierarchy.hpp"
+#include "hitrack/control/hierarchy.hpp"
 #include "svd_reference_hierarchy.hpp"
 #include "test_support.hpp"
 

@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "hitrack/io/model_check.hpp"
+#include "hitrack/tools/model_check.hpp"
 #include "robot_test_support.hpp"
 
 namespace hitrack {

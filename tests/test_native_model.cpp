@@ -14,7 +14,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 
-#include "hitrack/io/model_check.hpp"
+#include "hitrack/tools/model_check.hpp"
 #include "hitrack/model/kdl_model.hpp"
 #include "hitrack/model/native_model.hpp"
 #include "hitrack/model/planar_arm.hpp"

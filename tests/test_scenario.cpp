@@ -17,7 +17,7 @@
 #include "hitrack/io/run_recorder.hpp"
 #include "hitrack/io/scenario.hpp"
 #include "hitrack/io/scenario_run.hpp"
-#include "hitrack/io/staged_directory.hpp"
+#include "hitrack/tools/staged_directory.hpp"
 #include "hitrack/tasks/joint_task.hpp"
 #include "hitrack/tasks/position_task.hpp"
 

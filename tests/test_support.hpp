@@ -11,7 +11,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
-#include "hitrack/controller.hpp"
+#include "hitrack/control/controller.hpp"
 #include "hitrack/model/planar_arm.hpp"
 #include "hitrack/reference/reference.hpp"
 #include "hitrack/tasks/joint_task.hpp"

@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "hitrack/baselines/inverse_extended_jacobian.hpp"
-#include "hitrack/hierarchy.hpp"
-#include "hitrack/tracking_law.hpp"
+#include "hitrack/control/hierarchy.hpp"
+#include "hitrack/control/tracking_law.hpp"
 #include "test_support.hpp"
 
 namespace hitrack {

@@ -1,4 +1,4 @@
-#include "hitrack/hierarchy.hpp"
+#include "hitrack/control/hierarchy.hpp"
 
 #include <stdexcept>
 #include <string>

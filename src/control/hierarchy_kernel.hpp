@@ -3,10 +3,10 @@
 // written once over the number of joints N: N = Eigen::Dynamic for any n, or a
 // compile-time n. At n ≈ 7 a step is some two hundred products of n×n, n×m_i
 // and m_i×m_i matrices; with n fixed at compile time Eigen unrolls their inner
-// loops, which takes about a third off the hierarchy's time (Fig. 6:
-// BM_ControlStep/fig6/hierarchy against …/hierarchy_dynamic, 5.83 against
-// 8.82 µs in one run). Each task's products are compiled for its m_i too where
-// it is a common one (decompose_task<Mi>: 1, 2, 3, 6, n), in both kernels.
+// loops (BM_ControlStep/fig6/hierarchy against …/hierarchy_dynamic measures the
+// gain; docs/performance.md has the figures). Each task's products are compiled
+// for its m_i too where it is a common one (decompose_task<Mi>: 1, 2, 3, 6, n),
+// in both kernels.
 
 #include <limits>
 #include <memory>
@@ -15,9 +15,10 @@
 #include <Eigen/Cholesky>
 #include <Eigen/StdVector>
 
+#include "hitrack/common/assert.hpp"
 #include "hitrack/math/small_products.hpp"
 #include "hitrack/math/truncated_gram_pinv.hpp"
-#include "hitrack/stack_decomposition.hpp"
+#include "hitrack/control/stack_decomposition.hpp"
 
 namespace hitrack::detail {
 
@@ -102,7 +103,7 @@ template <int N>
 HierarchyKernel<N>::HierarchyKernel(int dof, const StackLayout& layout, double threshold)
     : dof_(dof), layout_(layout), threshold_(threshold), llt_(dof) {
   const int n = dof, r = layout_.count();
-  eigen_assert(N == Eigen::Dynamic || N == dof);
+  HITRACK_DEMAND(N == Eigen::Dynamic || N == dof);
   for (MatNN* A : {&R_, &Rinv_, &Rinv_dot_, &X_, &nn_, &Z_, &C_, &YU_, &S_}) A->setZero(n, n);
   int largest = 1;
   for (int mi : layout_.dims) largest = std::max(largest, mi);

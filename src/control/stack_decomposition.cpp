@@ -1,4 +1,4 @@
-#include "hitrack/stack_decomposition.hpp"
+#include "hitrack/control/stack_decomposition.hpp"
 
 #include <limits>
 #include <stdexcept>

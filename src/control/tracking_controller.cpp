@@ -4,8 +4,8 @@
 #include <Eigen/Eigenvalues>
 
 #include "hitrack/baselines/inverse_extended_jacobian.hpp"
-#include "hitrack/controller.hpp"
-#include "hitrack/hierarchy.hpp"
+#include "hitrack/control/controller.hpp"
+#include "hitrack/control/hierarchy.hpp"
 
 namespace hitrack {
 
@@ -21,6 +21,8 @@ const char* to_string(StepStatus status) {
       return "non_finite_input";
     case StepStatus::non_finite_output:
       return "non_finite_output";
+    case StepStatus::invalid_input:
+      return "invalid_input";
   }
   return "unknown";
 }
@@ -139,6 +141,10 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
 StepStatus TrackingController::step(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
                                     const Eigen::Ref<const Eigen::VectorXd>& qd,
                                     Eigen::Ref<Eigen::VectorXd> tau) {
+  // Sizes first: writing a τ of another size, or reading q past its end, is
+  // out of bounds in a Release build. Nothing is touched, not even the status.
+  const int n = model_->dof();
+  if (q.size() != n || qd.size() != n || tau.size() != n) return StepStatus::invalid_input;
   auto finish = [&](StepStatus s) {
     diag_.status = s;
     if (usable(s)) tau_last_ = diag_.tau;
@@ -149,7 +155,7 @@ StepStatus TrackingController::step(double t, const Eigen::Ref<const Eigen::Vect
     return finish(StepStatus::non_finite_input);
 
   // model → tasks and references
-  model_->update(q, qd);
+  model_->update(q, qd);  // sizes checked above
   const StackLayout& L = decomposition_->layout();
   for (std::size_t i = 0; i < stack_.size(); ++i) {
     const int o = L.offsets[i], mi = L.dims[i];
@@ -182,7 +188,7 @@ StepStatus TrackingController::step(double t, const Eigen::Ref<const Eigen::Vect
   // decomposition → law
   tracking_law_->evaluate(d, law_inputs_, law_outputs_);
   if (!diag_.tau.allFinite()) return finish(StepStatus::non_finite_output);
-  return finish(d.total_rank < model_->dof() ? StepStatus::degraded : StepStatus::ok);
+  return finish(d.total_rank < n ? StepStatus::degraded : StepStatus::ok);
 }
 
 std::unique_ptr<TrackingController> make_hierarchical_tracker(std::shared_ptr<RobotModel> model,

@@ -1,4 +1,4 @@
-#include "hitrack/tracking_law.hpp"
+#include "hitrack/control/tracking_law.hpp"
 
 namespace hitrack {
 

@@ -124,7 +124,7 @@ void read_robot(const YamlValue& v, const fs::path& base_directory, Scenario& s)
   s.robot.tip = v.get("tip").text();
   if (auto g = v.find("gravity")) s.robot.gravity = g->vector(3);
   // the native spatial-algebra backend is the default (same results as KDL to
-  // ~1e-14, an order of magnitude faster); KDL stays available as the reference
+  // ~1e-14 and cheaper: docs/performance.md); KDL stays available as the reference
   if (auto b = v.find("backend")) {
     s.robot.backend = b->text();
     if (s.robot.backend != "native" && s.robot.backend != "kdl")

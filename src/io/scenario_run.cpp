@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "hitrack/hierarchy.hpp"
+#include "hitrack/control/hierarchy.hpp"
 #include "hitrack/math/orientation_error.hpp"
 #include "hitrack/tasks/gated_task.hpp"
 

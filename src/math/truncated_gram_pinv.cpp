@@ -1,5 +1,6 @@
 #include "hitrack/math/truncated_gram_pinv.hpp"
 
+#include "hitrack/common/assert.hpp"
 #include "hitrack/math/small_products.hpp"
 
 #include <cmath>
@@ -88,7 +89,7 @@ void TruncatedGramPinv::decompose_eigenvalues(const Eigen::Ref<const Eigen::Matr
 
 void TruncatedGramPinv::decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>& A) {
   const int d = static_cast<int>(A.cols());
-  eigen_assert(d >= 1 && d <= kSmallCapacity && d <= dim_ && A.rows() == dim_);
+  HITRACK_ASSERT(d >= 1 && d <= kSmallCapacity && d <= dim_ && A.rows() == dim_);
   rank_ = 0;
   factor_cols_ = d;
   if (!A.allFinite()) {

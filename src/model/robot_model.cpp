@@ -82,20 +82,30 @@ void RobotModel::request_frame(int index) {
   if (f.parent >= 0) request_frame(f.parent);
 }
 
-void RobotModel::update(const Eigen::Ref<const Eigen::VectorXd>& q,
-                        const Eigen::Ref<const Eigen::VectorXd>& qd) {
+// A q or q̇ of another size would resize q_ (an allocation) and then be read
+// past its end by the backend: refused before anything is touched.
+bool RobotModel::accept_state(const Eigen::Ref<const Eigen::VectorXd>& q,
+                              const Eigen::Ref<const Eigen::VectorXd>& qd) {
+  if (q.size() != dof_ || qd.size() != dof_) return false;
   q_ = q;
   qd_ = qd;
-  compute_dynamics(q, qd);
-  update_frames();
+  return true;
 }
 
-void RobotModel::update_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
+bool RobotModel::update(const Eigen::Ref<const Eigen::VectorXd>& q,
+                        const Eigen::Ref<const Eigen::VectorXd>& qd) {
+  if (!accept_state(q, qd)) return false;
+  compute_dynamics(q, qd);
+  update_frames();
+  return true;
+}
+
+bool RobotModel::update_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
                                    const Eigen::Ref<const Eigen::VectorXd>& qd) {
-  q_ = q;
-  qd_ = qd;
+  if (!accept_state(q, qd)) return false;
   compute_kinematics(q, qd);
   update_frames();
+  return true;
 }
 
 void RobotModel::compute_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,

@@ -4,7 +4,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "hitrack/hierarchy.hpp"
+#include "hitrack/control/hierarchy.hpp"
 
 namespace hitrack {
 

@@ -45,6 +45,9 @@ void ModelPlant::acceleration(const Eigen::Ref<const Eigen::VectorXd>& q,
 }
 
 void ModelPlant::step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) {
+  if (tau.size() != dof())
+    throw std::invalid_argument("ModelPlant::step: expected tau of size " + std::to_string(dof()) +
+                                ", got " + std::to_string(tau.size()));
   if (integrator_ == Integrator::Euler) {
     // explicit (forward) Euler, footnote 7
     acceleration(q_, qd_, tau, k_v_[0]);

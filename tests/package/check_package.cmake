@@ -1,5 +1,6 @@
 # Installs the already built tree into a scratch prefix, then configures, builds
-# and runs a small outside project that uses find_package(hitrack).
+# and runs a small outside project that uses find_package(hitrack): one program
+# linking only hitrack::core, one the umbrella target hitrack::hitrack.
 set(prefix ${BINARY_DIR}/package_check/prefix)
 set(consumer_build ${BINARY_DIR}/package_check/consumer)
 file(REMOVE_RECURSE ${BINARY_DIR}/package_check)
@@ -18,7 +19,13 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "building the consumer project failed (${rc})")
 endif()
 execute_process(COMMAND ${consumer_build}/consumer RESULT_VARIABLE rc OUTPUT_VARIABLE out)
-message(STATUS "consumer printed: ${out}")
+message(STATUS "consumer (hitrack::core) printed: ${out}")
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the consumer program failed (${rc})")
+endif()
+execute_process(COMMAND ${consumer_build}/consumer_umbrella ${SOURCE_DIR}/robots/planar2r.urdf
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+message(STATUS "consumer_umbrella (hitrack::hitrack) printed: ${out}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the umbrella consumer program failed (${rc})")
 endif()

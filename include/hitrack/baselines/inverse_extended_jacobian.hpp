@@ -13,7 +13,7 @@
 
 #include <Eigen/LU>
 
-#include "hitrack/hierarchy.hpp"
+#include "hitrack/control/hierarchy.hpp"
 
 namespace hitrack {
 

@@ -1,32 +1,8 @@
 #pragma once
-// Plots are made by scripts/plot_run.py (matplotlib). The interpreter that
-// runs it must be able to import matplotlib, which the first `python3` on PATH
-// (e.g. a pyenv one) may not; candidates are tried in order: $HITRACK_PYTHON,
-// /usr/bin/python3 (Debian's, with python3-matplotlib), python3.
-
-#include <optional>
-#include <string>
-#include <vector>
-
-namespace hitrack {
-
-struct ProcessResult {
-  /// The exit status, or -1 if the program could not be started or was killed.
-  int exit_code = -1;
-  /// stdout and stderr together.
-  std::string output;
-};
-
-/// Runs argv[0] (looked up on PATH) with the arguments, waits, captures output.
-ProcessResult run_process(const std::vector<std::string>& argv);
-
-/// The first candidate interpreter that can import matplotlib, or nullopt; in
-/// that case `report` (if given) says what was tried and how to fix it.
-std::optional<std::string> find_matplotlib_python(std::string* report = nullptr);
-
-/// Runs `python script run_directory`; the script writes PNG files into
-/// run_directory from its log.csv and summary.json.
-ProcessResult run_plot_script(const std::string& python, const std::string& script,
-                              const std::string& run_directory);
-
-}  // namespace hitrack
+// Deprecated path, kept so that code written against hitrack 0.1 still builds:
+// this tooling header moved to hitrack/tools/ with the hitrack_tools library.
+// Include <hitrack/tools/plot_runner.hpp> instead; this header will be removed.
+#ifndef HITRACK_NO_DEPRECATED_HEADER_WARNINGS
+#pragma GCC warning "hitrack/io/plot_runner.hpp is deprecated: include hitrack/tools/plot_runner.hpp"
+#endif
+#include "hitrack/tools/plot_runner.hpp"

@@ -18,7 +18,7 @@
 
 #include <Eigen/Core>
 
-#include "hitrack/controller.hpp"
+#include "hitrack/control/controller.hpp"
 #include "hitrack/model/planar_arm.hpp"
 #include "hitrack/model/robot_model.hpp"
 #include "hitrack/reference/frame_trajectory.hpp"

@@ -82,17 +82,22 @@ class RobotModel {
   bool frame_requested(int index) const { return frames_.at(index).requested; }
 
   // ------------------------------------------------------------ evaluation (real time)
-  /// Evaluates M, C, g and every requested frame at (q, q̇). No allocation, no
-  /// throw. Non-finite input gives non-finite output; callers check the input.
-  void update(const Eigen::Ref<const Eigen::VectorXd>& q,
+  /// Evaluates M, C, g and every requested frame at (q, q̇).
+  /// @param q, qd  joint positions and velocities, size n each.
+  /// @return false, with nothing evaluated or changed, if q or q̇ is not of
+  ///         size n; true otherwise. Non-finite input gives non-finite output:
+  ///         callers check finiteness.
+  /// Real-time safe: no allocation, no throw.
+  bool update(const Eigen::Ref<const Eigen::VectorXd>& q,
               const Eigen::Ref<const Eigen::VectorXd>& qd);
   /// Evaluates every requested frame (and q(), qd()) at (q, q̇), the same values
   /// update() gives them, but NOT M, C and g: afterwards inertia(), coriolis()
   /// and gravity() are stale (they may still belong to an earlier update(), or,
   /// for a backend without a kinematics-only pass, to this state) and must not
-  /// be read as those of (q, q̇). For models whose users read frames only. No
-  /// allocation, no throw.
-  void update_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
+  /// be read as those of (q, q̇). For models whose users read frames only.
+  /// @return false, with nothing evaluated or changed, if q or q̇ is not of size n.
+  /// Real-time safe: no allocation, no throw.
+  bool update_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
                          const Eigen::Ref<const Eigen::VectorXd>& qd);
 
   /// M(q), n×n, symmetric positive definite, at the last update() (stale after
@@ -147,6 +152,9 @@ class RobotModel {
     bool requested = false;
     FrameKinematics kinematics;
   };
+  // q_, qd_ ← (q, q̇) if both are of size n; false, touching nothing, otherwise
+  bool accept_state(const Eigen::Ref<const Eigen::VectorXd>& q,
+                    const Eigen::Ref<const Eigen::VectorXd>& qd);
   // the requested frames, after compute_dynamics() or compute_kinematics()
   void update_frames();
   void derive_frame(const Frame& parent, const Eigen::Isometry3d& offset,

@@ -10,7 +10,7 @@
 #include <optional>
 #include <string>
 
-#include "hitrack/controller.hpp"
+#include "hitrack/control/controller.hpp"
 #include "hitrack/sim/plant.hpp"
 
 namespace hitrack {

@@ -3,7 +3,7 @@
 #include <iostream>
 #include <memory>
 
-#include <hitrack/controller.hpp>
+#include <hitrack/control/controller.hpp>
 #include <hitrack/model/planar_arm.hpp>
 #include <hitrack/reference/reference.hpp>
 #include <hitrack/tasks/joint_task.hpp>

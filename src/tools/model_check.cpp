@@ -1,4 +1,4 @@
-#include "hitrack/io/model_check.hpp"
+#include "hitrack/tools/model_check.hpp"
 
 #include <algorithm>
 #include <cmath>

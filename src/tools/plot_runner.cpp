@@ -1,4 +1,4 @@
-#include "hitrack/io/plot_runner.hpp"
+#include "hitrack/tools/plot_runner.hpp"
 
 #include <fcntl.h>
 #include <sys/wait.h>

@@ -1,4 +1,4 @@
-#include "hitrack/io/staged_directory.hpp"
+#include "hitrack/tools/staged_directory.hpp"
 
 #include <unistd.h>
 

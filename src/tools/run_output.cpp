@@ -1,8 +1,8 @@
-#include "hitrack/io/run_output.hpp"
+#include "hitrack/tools/run_output.hpp"
 
-#include "hitrack/io/plot_runner.hpp"
+#include "hitrack/tools/plot_runner.hpp"
 #include "hitrack/io/run_recorder.hpp"
-#include "hitrack/io/staged_directory.hpp"
+#include "hitrack/tools/staged_directory.hpp"
 
 namespace hitrack {
 

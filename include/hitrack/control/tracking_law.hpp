@@ -1,0 +1,88 @@
+#pragma once
+// The control laws (20) and (22) on a computed StackDecomposition:
+//
+//   v = J̄ q̇,  w = T⁻¹ ẋ_d,  v_d = Π w,  v_r = v_d − K x̃,  s = v − v_r
+//   K = Π K′ Π,  D = Π D′ Π,  Λ = J̄⁺ᵀ M J̄⁺,  Γ = J̄⁺ᵀ(C J̄⁺ + M d(J̄⁺))   (16)–(18)
+//   v̇_r = Π̇ w + Π T⁻¹(ẍ_d − Ṫ w) − K̇ x̃ − K (J q̇ − ẋ_d),  K̇ = Π̇K′Π + ΠK′Π̇
+//   (20)  τ = g + J̄ᵀ(Λ v̇_r + Γ_d v_r + (Γ − Γ_d) v − D s)     Decoupled
+//   (22)  τ = g + J̄ᵀ(Λ v̇_r + Γ v_r − D s)                     Feedforward
+//
+// Cost. Nothing m×m is formed or applied. Π, Π̇, K′, D′, Λ_i and Γ_d are
+// block-diagonal and T is lower block-triangular, so the law is one pass over
+// the tasks: T⁻¹ by block forward substitution (w_i = ẋ_d,i − J_i Σ_{j<i} J̄_j⁺ w_j,
+// and ẇ_i alike with Ṫ w from J̇ and d(J̄⁺)), the block products per task, and
+// the n-vectors J̄⁺w, J̄⁺v̇_r, ... accumulated on the way; then Λ v̇_r + Γ x =
+// J̄⁺ᵀ(M(J̄⁺v̇_r + d(J̄⁺)x) + C J̄⁺x) at once. That is O(n² r + n m + Σm_i²) per
+// step (instead of O(n²m + m²) with the blocks formed and T solved).
+// Tasks of rank 0 cost nothing beyond v_i = 0.
+// Everything is sized at construction; evaluate() allocates nothing.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hitrack/control/stack_decomposition.hpp"
+
+namespace hitrack {
+
+enum class ControlLaw { Decoupled /* (20) */, Feedforward /* (22) */ };
+const char* to_string(ControlLaw law);
+
+/// Gains of one task, already checked: K′_i (m_i×m_i, ≻ 0) and either a fixed
+/// D′_i (m_i×m_i, ≻ 0) or D′_i = damping_factor·Λ_i (empty `damping`).
+struct LawGains {
+  Eigen::MatrixXd stiffness, damping;
+  double damping_factor = 5.0;
+};
+
+/// What the law reads besides the decomposition, at the current instant.
+struct LawInputs {
+  const Eigen::MatrixXd* M = nullptr;     // n×n
+  const Eigen::MatrixXd* C = nullptr;     // n×n, Ṁ = C + Cᵀ
+  const Eigen::VectorXd* g = nullptr;     // n
+  const Eigen::VectorXd* qd = nullptr;    // n
+  const Eigen::MatrixXd* J = nullptr;     // m×n, stacked task Jacobians
+  const Eigen::MatrixXd* Jdot = nullptr;  // m×n, their J̇
+  const Eigen::VectorXd* xd_d = nullptr;  // m, ẋ_d
+  const Eigen::VectorXd* xdd_d = nullptr; // m, ẍ_d
+  const Eigen::VectorXd* error = nullptr; // m, x̃ = x ⊖ x_d
+};
+
+/// What the law writes: v, v_r, s (m) and τ (n).
+struct LawOutputs {
+  Eigen::VectorXd* v = nullptr;
+  Eigen::VectorXd* v_r = nullptr;
+  Eigen::VectorXd* s = nullptr;
+  Eigen::VectorXd* tau = nullptr;
+};
+
+class TrackingLaw {
+ public:
+  /// `gains` has one entry per task of `layout`, sized like the task; they are
+  /// not checked here (TrackingController does, with the task names).
+  TrackingLaw(int dof, StackLayout layout, const std::vector<LawGains>& gains, ControlLaw law);
+
+  ControlLaw law() const { return law_; }
+  /// Evaluates the law; no allocation, no throw.
+  void evaluate(const StackDecomposition& d, const LawInputs& in, const LawOutputs& out);
+
+ private:
+  template <int N>
+  struct Pass;  // n-sized views of one evaluation's inputs and accumulators
+  template <int N>
+  void evaluate_sized(const StackDecomposition& d, const LawInputs& in, const LawOutputs& out);
+  /// Everything of task i with its dimension Mi fixed at compile time where it can be.
+  template <int N, int Mi>
+  void task_terms(Pass<N>& pass, int i, const LawInputs& in, const LawOutputs& out);
+
+  ControlLaw law_;
+  StackLayout layout_;
+  Eigen::MatrixXd Kp_, Dp_fixed_;      // m×m, block-diagonal K′ and fixed D′ blocks
+  std::vector<double> damping_factor_;  // per task; 0 where D′ is fixed
+  // m-vectors, read and written by blocks: w, ẇ, x̃̇ = J q̇ − ẋ_d, v̇_r, f, scratch
+  Eigen::VectorXd w_, wdot_, xtilde_dot_, vr_dot_, f_, a_, b_;
+  static constexpr int kPassVectors = 7;  // u, u2, y, p, p_dot and two scratch (Pass)
+  Eigen::MatrixXd nv_;                    // n × kPassVectors
+};
+
+}  // namespace hitrack

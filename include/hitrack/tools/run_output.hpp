@@ -1,0 +1,40 @@
+#pragma once
+// A run written to a folder, as `hitrack run` and `hitrack demo` do it:
+// log.csv and summary.json (RunRecorder), then the PNG plots of
+// scripts/plot_run.py. The folder appears complete or not at all
+// (StagedDirectory). A plotting failure does not fail the run: log and summary
+// are complete, and the result says why the plots are missing.
+
+#include <filesystem>
+#include <string>
+
+#include "hitrack/io/scenario.hpp"
+#include "hitrack/io/scenario_run.hpp"
+
+namespace hitrack {
+
+struct RunOutputOptions {
+  RunOptions run;
+  /// Write every log_every-th step to log.csv (and always the last).
+  int log_every = 1;
+  /// Path of plot_run.py; empty for no plots.
+  std::string plot_script;
+  /// Interpreter for the plot script; empty: find_matplotlib_python().
+  std::string python;
+};
+
+struct RunOutputResult {
+  RunOutcome outcome;
+  std::filesystem::path directory;
+  bool plots_written = false;
+  /// Why plots are missing (empty if written or not requested).
+  std::string plot_problem;
+};
+
+/// Runs the scenario into `directory` (replacing an earlier result there).
+/// Throws ScenarioError if the controller cannot be built (before anything is
+/// created) and std::runtime_error if the folder cannot be written.
+RunOutputResult run_to_directory(const Scenario& scenario, const std::filesystem::path& directory,
+                                 const RunOutputOptions& options);
+
+}  // namespace hitrack
