@@ -1,5 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages hitrack needs (only those missing).
+#   bash scripts/setup.sh          what building the libraries and the CLI and
+#                                  running the paper's experiments need
+#   bash scripts/setup.sh --test   also what the test suite's checks need: the
+#                                  sanitizer build (clang), the format check and
+#                                  the API reference (doxygen)
 set -euo pipefail
 # MuJoCo's CMake config needs the qhull headers and OpenGL development files,
 # which libmujoco-dev does not depend on. URDF files are read with urdfdom and
@@ -12,6 +17,11 @@ packages=(
   libmujoco-dev libqhull-dev libopengl-dev libgl-dev liborocos-kdl-dev liburdfdom-dev
   python3 python3-matplotlib python3-numpy
 )
+case "${1:-}" in
+  --test) packages+=(clang libclang-rt-14-dev clang-format doxygen) ;;
+  "") ;;
+  *) echo "setup: unknown argument '$1' (expected nothing or --test)" >&2; exit 2 ;;
+esac
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

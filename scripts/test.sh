@@ -1,8 +1,47 @@
 #!/usr/bin/env bash
-# Sets up a fresh Debian 12 machine, builds, and runs the whole test suite.
+# Sets up a fresh Debian 12 machine, builds, and runs the whole test suite:
+#   1. format check (clang-format, the tree against .clang-format)
+#   2. Release build with warnings as errors; every test (allocation and
+#      package tests and long studies included)
+#   3. Debug build with AddressSanitizer + UndefinedBehaviorSanitizer (clang,
+#      warnings as errors); the suite but the allocation test (its counting
+#      malloc and ASan's cannot both stand), the package test (an outside
+#      consumer without the sanitizer runtime) and the long studies
+#   4. the API reference (doxygen, warnings as errors)
+# Build folders: ${BUILD_DIR:-build} and ${SANITIZE_BUILD_DIR:-build-sanitize}.
+# SKIP_SANITIZE=1 leaves out step 3 (for a quick local run).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-bash "$root/scripts/setup.sh"
-bash "$root/scripts/build.sh"
-cd "${BUILD_DIR:-$root/build}"
-ctest --output-on-failure -j"${JOBS:-2}"
+jobs=${JOBS:-2}
+stage() { printf '\n== %s (%s)\n' "$*" "$(date -u +%H:%M:%S)"; }
+SECONDS=0
+
+stage "setup"
+bash "$root/scripts/setup.sh" --test
+
+stage "format check"
+bash "$root/scripts/check_format.sh"
+
+stage "Release build (-Werror)"
+CMAKE_ARGS="-DHITRACK_WARNINGS_AS_ERRORS=ON" bash "$root/scripts/build.sh"
+stage "Release tests"
+(cd "${BUILD_DIR:-$root/build}" && ctest --output-on-failure -j"$jobs")
+
+if [[ ${SKIP_SANITIZE:-0} != 1 ]]; then
+  stage "Debug + ASan/UBSan build (clang, -Werror)"
+  sbuild=${SANITIZE_BUILD_DIR:-$root/build-sanitize}
+  cmake -S "$root" -B "$sbuild" -DCMAKE_BUILD_TYPE=Debug \
+    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+    -DHITRACK_SANITIZERS=address,undefined -DHITRACK_WARNINGS_AS_ERRORS=ON \
+    -DHITRACK_BUILD_BENCHMARKS=OFF >/dev/null
+  cmake --build "$sbuild" -j"$jobs"
+  stage "Debug + ASan/UBSan tests"
+  (cd "$sbuild" && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --output-on-failure -j"$jobs" -LE "allocation|package|study")
+fi
+
+stage "API reference (doxygen)"
+bash "$root/scripts/api_docs.sh" "${BUILD_DIR:-$root/build}/api"
+
+stage "done in ${SECONDS} s"
