@@ -26,11 +26,11 @@
 
 #include <Eigen/Core>
 
+#include "hitrack/control/stack_decomposition.hpp"
+#include "hitrack/control/tracking_law.hpp"
 #include "hitrack/model/robot_model.hpp"
 #include "hitrack/reference/reference.hpp"
-#include "hitrack/control/stack_decomposition.hpp"
 #include "hitrack/tasks/task.hpp"
-#include "hitrack/control/tracking_law.hpp"
 
 namespace hitrack {
 
@@ -42,8 +42,11 @@ enum class StepStatus {
   non_finite_output,  // τ would not be finite
   invalid_input,      // q, q̇ or τ not of size n: nothing computed, τ not written
 };
+/// The status's name, e.g. "ok", "non_finite_input" (a static string).
+/// @realtime
 const char* to_string(StepStatus status);
 /// True for ok and degraded (τ is a valid command).
+/// @realtime
 inline bool usable(StepStatus s) { return s == StepStatus::ok || s == StepStatus::degraded; }
 
 /// Per-task gains. K′_i = stiffness (m_i×m_i, ≻ 0). D′_i = damping if it is
@@ -53,6 +56,9 @@ struct TaskGains {
   Eigen::MatrixXd damping;
   double damping_factor = 5.0;
   /// Footnote 7's defaults: K′ = 100·E, D′ = 5Λ.
+  /// @param dim  m_i, the rows of the task the gains are for.
+  /// @pre dim ≥ 1.
+  /// @setup
   static TaskGains defaults(int dim);
 };
 
@@ -83,11 +89,31 @@ struct ControllerSettings {
   double singular_tolerance = 1e-6;
 };
 
+/// The control law (20) or (22) on a task stack, one step() per sampling period.
+///
+/// Ownership: the model, tasks and references are shared (std::shared_ptr) and
+/// are updated in place by step(), so a model or task shared with another
+/// controller is overwritten by each of their steps; the decomposition is owned.
+/// The accessors are real-time safe (no allocation, never throw).
 class TrackingController {
  public:
-  /// Throws std::invalid_argument for an empty stack, a null task/reference,
-  /// a task built for another number of joints, a reference whose dimension
-  /// differs from its task's, gains of the wrong size or not positive definite.
+  /// Checks the stack and sizes every buffer (m = Σ m_i rows, n joints) once.
+  /// @param name           the controller's name, as in logs and summaries.
+  /// @param model          the robot model (n joints), shared; not null.
+  /// @param stack          the r tasks in priority order, each with its reference
+  ///                       and gains; task i has m_i rows, m = Σ m_i.
+  /// @param decomposition  computes J̄, J̄⁺, Π from (M, Ṁ, J, J̇); owned, sized for
+  ///                       n and the stack's layout; not null.
+  /// @param law            (20) (ControlLaw::Decoupled) or (22) (Feedforward).
+  /// @throws std::invalid_argument for a null model or decomposition, an empty
+  ///         stack, a null task or reference, a decomposition sized for another
+  ///         n or stack, a task whose dimension differs from the layout's or that
+  ///         was built for another number of joints, a reference whose dimension
+  ///         differs from its task's, a stiffness K′_i that is not m_i×m_i
+  ///         symmetric positive definite, a damping D′_i that is given but not
+  ///         m_i×m_i symmetric positive definite, or (D′_i = c·Λ_i) a damping
+  ///         factor c that is not finite and > 0.
+  /// @setup
   TrackingController(std::string name, std::shared_ptr<RobotModel> model,
                      std::vector<StackEntry> stack,
                      std::unique_ptr<TaskSpaceDecomposition> decomposition, ControlLaw law);
@@ -96,16 +122,24 @@ class TrackingController {
   TrackingController(const TrackingController&) = delete;
   TrackingController& operator=(const TrackingController&) = delete;
 
-  /// One control step at time t and state (q, q̇); writes τ.
-  /// @param t      time, s (finite).
-  /// @param q, qd  joint positions and velocities, size n each, finite.
+  /// One control step at time t and state (q, q̇); writes τ (Nm, or N for a
+  /// prismatic joint).
+  ///
+  /// Updates the model at (q, q̇), each task and reference at t, the
+  /// decomposition and the law, in that order; diagnostics() then holds the
+  /// step's quantities.
+  /// @param t      time, s; not finite gives non_finite_input.
+  /// @param q, qd  joint positions and velocities, size n each; not finite gives
+  ///               non_finite_input.
   /// @param tau    output, size n: the command on a usable() status, the last
   ///               usable command otherwise (zeros before the first one).
   /// @return ok or degraded (τ is a valid command); singular, non_finite_input
   ///         or non_finite_output (τ holds the last valid command);
   ///         invalid_input if q, q̇ or τ is not of size n: then nothing is
   ///         computed, τ is not written and the diagnostics keep the last step.
-  /// Real-time safe: no allocation, no throw.
+  /// @pre No other thread uses the model, tasks or references meanwhile.
+  /// @realtime Bad input gives a status, never an exception. (As long as the
+  ///           stack's tasks and references are: those of this library are.)
   StepStatus step(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
                   const Eigen::Ref<const Eigen::VectorXd>& qd, Eigen::Ref<Eigen::VectorXd> tau);
 
@@ -120,7 +154,6 @@ class TrackingController {
   const std::vector<std::string>& warnings() const { return warnings_; }
 
  private:
-
   std::string name_;
   std::shared_ptr<RobotModel> model_;
   std::vector<StackEntry> stack_;
@@ -130,23 +163,45 @@ class TrackingController {
   ControllerDiagnostics diag_;
 
   // workspace (sizes: m = total task dimension, n = dof)
-  Eigen::MatrixXd J_, Jdot_;                  // m×n
-  Eigen::MatrixXd nn_;                        // n×n (Ṁ)
+  Eigen::MatrixXd J_, Jdot_;                   // m×n
+  Eigen::MatrixXd nn_;                         // n×n (Ṁ)
   std::unique_ptr<TrackingLaw> tracking_law_;  // (20) or (22)
-  LawInputs law_inputs_;                        // pointers into model_, J_, diag_
+  LawInputs law_inputs_;                       // pointers into model_, J_, diag_
   LawOutputs law_outputs_;
-  Eigen::VectorXd tau_last_;                   // n
+  Eigen::VectorXd tau_last_;  // n
 };
 
-/// The proposed controller: truncated hierarchy with threshold ε.
+/// The proposed controller: truncated hierarchy (Hierarchy) with threshold ε.
+/// @param model     the robot model (n joints), shared; not null.
+/// @param stack     the r tasks in priority order with references and gains.
+/// @param settings  the law and ε (`svd_threshold`, ≥ 0).
+/// @return a controller named "hierarchical".
+/// @throws std::invalid_argument for a null model, a null task, a negative ε
+///         and everything the TrackingController constructor rejects.
+/// @setup
 std::unique_ptr<TrackingController> make_hierarchical_tracker(
     std::shared_ptr<RobotModel> model, std::vector<StackEntry> stack,
     const ControllerSettings& settings = {});
-/// The baseline of [13]: extended Jacobian inverted; requires m = n.
+/// The baseline of [13]: extended Jacobian inverted (InverseExtendedJacobian).
+/// @param model     the robot model (n joints), shared; not null.
+/// @param stack     the r tasks in priority order; m = Σ m_i must equal n.
+/// @param settings  the law and `singular_tolerance` (≥ 0).
+/// @return a controller named "dietrich_ott".
+/// @throws std::invalid_argument for a null model, a null task, m ≠ n, a
+///         negative tolerance and everything the TrackingController constructor
+///         rejects.
+/// @setup
 std::unique_ptr<TrackingController> make_inverse_tracker(std::shared_ptr<RobotModel> model,
                                                          std::vector<StackEntry> stack,
                                                          const ControllerSettings& settings = {});
 /// By name: "hierarchical" (the proposed law) or "dietrich_ott" (the [13] baseline).
+/// @param name      "hierarchical" or "dietrich_ott".
+/// @param model     the robot model (n joints), shared; not null.
+/// @param stack     the r tasks in priority order with references and gains.
+/// @param settings  the law and the parameters of the decomposition.
+/// @throws std::invalid_argument for an unknown name and everything
+///         make_hierarchical_tracker() or make_inverse_tracker() rejects.
+/// @setup
 std::unique_ptr<TrackingController> make_controller(const std::string& name,
                                                     std::shared_ptr<RobotModel> model,
                                                     std::vector<StackEntry> stack,

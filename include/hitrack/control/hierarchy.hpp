@@ -52,6 +52,9 @@ namespace detail {
 class HierarchyKernelBase;
 }
 
+/// The truncated dynamically consistent hierarchy (5), (6) with the WMPI (2):
+/// the decomposition of the proposed controller. The accessors are real-time
+/// safe except projector() and projector_dot(), which allocate.
 class Hierarchy final : public TaskSpaceDecomposition {
  public:
   /// Which compiled form of the computation runs (both compute the same
@@ -60,27 +63,55 @@ class Hierarchy final : public TaskSpaceDecomposition {
   /// run-time-size one otherwise; `dynamic` always the latter (to compare them).
   enum class Kernel { automatic, dynamic };
 
-  /// `threshold` is ε (≥ 0). Throws std::invalid_argument for dof < 1, an empty
-  /// stack, a task of dimension < 1 or a negative threshold.
+  /// Sizes the workspace for n joints and the stack's layout.
+  /// @param dof        n, the number of joints (≥ 1).
+  /// @param layout     the task dimensions m_i (each ≥ 1) and their offsets.
+  /// @param threshold  ε of the truncated SVD (footnote 7: 0.05), ≥ 0; applied to
+  ///                   the singular values of J̄_i R⁻¹ (M = RᵀR).
+  /// @param kernel     which compiled form runs (both compute the same thing).
+  /// @throws std::invalid_argument for dof < 1, an empty stack, a task of
+  ///         dimension < 1 or a threshold that is negative or NaN.
+  /// @setup
   Hierarchy(int dof, StackLayout layout, double threshold = 0.05,
             Kernel kernel = Kernel::automatic);
   ~Hierarchy() override;
 
+  /// Decomposes the stack at the current instant into result().
+  ///
   /// Ṁ must be symmetric (it is C + Cᵀ); the whole matrix is read, while only
   /// the lower triangle of M is (Cholesky).
+  /// @param M     joint-space inertia, n×n, symmetric positive definite.
+  /// @param Mdot  Ṁ = C + Cᵀ, n×n, symmetric.
+  /// @param J     the stacked task Jacobians J_i, m×n.
+  /// @param Jdot  their time derivatives J̇_i, m×n.
+  /// @return true; false, with result() unspecified, if the Cholesky
+  ///         factorisation of M fails (M not positive definite or not finite).
+  /// @pre The sizes are n×n and m×n of the constructor.
+  /// @realtime
   bool compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
                const Eigen::Ref<const Eigen::MatrixXd>& Mdot,
                const Eigen::Ref<const Eigen::MatrixXd>& J,
                const Eigen::Ref<const Eigen::MatrixXd>& Jdot) override;
 
+  /// ε, as given to the constructor.
   double threshold() const { return threshold_; }
-  /// P_i = R⁻¹ Q_i R (i = 0 … r, P_0 = E) and its derivative, n×n, at the last
-  /// compute(). For inspection and tests: these build n×n matrices.
+  /// P_i = R⁻¹ Q_i R (i = 0 … r, P_0 = E), n×n, at the last compute(). For
+  /// inspection and tests.
+  /// @param i  0 … r (r tasks).
+  /// @throws std::out_of_range for i outside 0 … r.
+  /// @setup Returns a new n×n matrix.
   Eigen::MatrixXd projector(int i) const;
+  /// Ṗ_i, n×n, at the last compute(); as projector().
+  /// @param i  0 … r (r tasks).
+  /// @throws std::out_of_range for i outside 0 … r.
+  /// @setup Returns a new n×n matrix.
   Eigen::MatrixXd projector_dot(int i) const;
   /// d(J̄)/dt (m×n, of the truncated J̄ in result()) at the last compute(),
   /// written into `out`. Formed on request: no control law needs it, and it
-  /// would be an eighth of a step. Allocates nothing.
+  /// would be an eighth of a step.
+  /// @param out  output, m×n.
+  /// @pre compute() has run; `out` is m×n.
+  /// @realtime
   void jbar_dot(Eigen::Ref<Eigen::MatrixXd> out) const;
   /// Number of tasks the last compute() decomposed (the others were skipped:
   /// no DoF left (Proposition 3) or an exactly zero Jacobian).

@@ -20,6 +20,7 @@
 
 namespace hitrack {
 
+/// J̄, J̄⁺, Π and their derivatives for a stack of r tasks (m rows, n joints).
 struct StackDecomposition {
   Eigen::MatrixXd jbar;                      // m×n
   Eigen::MatrixXd jbar_pinv, jbar_pinv_dot;  // n×m
@@ -31,39 +32,73 @@ struct StackDecomposition {
   std::vector<double> smallest_retained, largest_discarded;
   int total_rank = 0;  // rank of J̄
 
+  /// Zero matrices of the sizes below, ranks 0, smallest_retained +inf.
+  /// @param m      stacked task rows.
+  /// @param n      joints.
+  /// @param tasks  r, the number of tasks.
+  /// @pre m, n, tasks ≥ 0.
+  /// @setup
   void resize(int m, int n, int tasks);
 };
 
 /// Sizes of the stack: task dimensions and their row offsets in stacked vectors.
 struct StackLayout {
+  /// @param dims  m_1 … m_r, in priority order.
+  /// @throws std::invalid_argument for no task or a dimension < 1.
+  /// @setup
   explicit StackLayout(std::vector<int> dims);
   std::vector<int> dims, offsets;
   int total = 0;
+  /// r, the number of tasks.
+  /// @realtime
   int count() const { return static_cast<int>(dims.size()); }
 };
 
 /// T of (15) and Ṫ = J̇_i J̄_j⁺ + J_i d(J̄_j⁺) below the diagonal blocks (E and 0
-/// on them, 0 above), from the stacked J, J̇ (m×n) and a decomposition.
+/// on them, 0 above), from the stacked J, J̇ (m×n) and a decomposition. For
+/// analysis and tests: the control laws never form T.
+/// @param layout  the stack's task dimensions.
+/// @param J       stacked task Jacobians, m×n.
+/// @param Jdot    their time derivatives, m×n.
+/// @param d       a decomposition computed for this J (its J̄⁺ and d(J̄⁺), n×m).
+/// @param T       output, m×m (resized if needed).
+/// @param T_dot   output Ṫ, m×m (resized if needed).
+/// @setup Allocates unless T and T_dot are already m×m.
 void form_transformation(const StackLayout& layout, const Eigen::Ref<const Eigen::MatrixXd>& J,
-                         const Eigen::Ref<const Eigen::MatrixXd>& Jdot,
-                         const StackDecomposition& d, Eigen::MatrixXd& T, Eigen::MatrixXd& T_dot);
+                         const Eigen::Ref<const Eigen::MatrixXd>& Jdot, const StackDecomposition& d,
+                         Eigen::MatrixXd& T, Eigen::MatrixXd& T_dot);
 
-/// Computes a StackDecomposition. compute() is real-time safe.
+/// Computes a StackDecomposition. compute() is real-time safe; the accessors
+/// are too.
 class TaskSpaceDecomposition {
  public:
   virtual ~TaskSpaceDecomposition();
-  /// M (n×n, SPD), Ṁ = C + Cᵀ, stacked J and J̇ (m×n). Returns false if the
-  /// decomposition does not exist at this configuration (for algorithms that
-  /// require invertibility); the result is then unspecified but finite.
+  /// Decomposes the stack at the current instant into result().
+  /// @param M     joint-space inertia, n×n, symmetric positive definite.
+  /// @param Mdot  Ṁ = C + Cᵀ, n×n.
+  /// @param J     stacked task Jacobians, m×n.
+  /// @param Jdot  their time derivatives, m×n.
+  /// @return false if the decomposition does not exist at this configuration
+  ///         (for algorithms that require invertibility); the result is then
+  ///         unspecified but finite.
+  /// @pre The sizes are those the object was built for (n, m).
+  /// @realtime
   virtual bool compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
                        const Eigen::Ref<const Eigen::MatrixXd>& Mdot,
                        const Eigen::Ref<const Eigen::MatrixXd>& J,
                        const Eigen::Ref<const Eigen::MatrixXd>& Jdot) = 0;
+  /// The last compute()'s decomposition.
   const StackDecomposition& result() const { return result_; }
+  /// The stack's task dimensions and offsets.
   const StackLayout& layout() const { return layout_; }
+  /// n, the number of joints.
   int dof() const { return dof_; }
 
  protected:
+  /// @param dof     n (≥ 1).
+  /// @param layout  the stack's task dimensions.
+  /// @throws std::invalid_argument for dof < 1.
+  /// @setup
   TaskSpaceDecomposition(int dof, StackLayout layout);
   int dof_;
   StackLayout layout_;

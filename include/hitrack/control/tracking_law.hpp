@@ -26,6 +26,8 @@
 namespace hitrack {
 
 enum class ControlLaw { Decoupled /* (20) */, Feedforward /* (22) */ };
+/// "decoupled" or "feedforward" (a static string).
+/// @realtime
 const char* to_string(ControlLaw law);
 
 /// Gains of one task, already checked: K′_i (m_i×m_i, ≻ 0) and either a fixed
@@ -37,15 +39,15 @@ struct LawGains {
 
 /// What the law reads besides the decomposition, at the current instant.
 struct LawInputs {
-  const Eigen::MatrixXd* M = nullptr;     // n×n
-  const Eigen::MatrixXd* C = nullptr;     // n×n, Ṁ = C + Cᵀ
-  const Eigen::VectorXd* g = nullptr;     // n
-  const Eigen::VectorXd* qd = nullptr;    // n
-  const Eigen::MatrixXd* J = nullptr;     // m×n, stacked task Jacobians
-  const Eigen::MatrixXd* Jdot = nullptr;  // m×n, their J̇
-  const Eigen::VectorXd* xd_d = nullptr;  // m, ẋ_d
-  const Eigen::VectorXd* xdd_d = nullptr; // m, ẍ_d
-  const Eigen::VectorXd* error = nullptr; // m, x̃ = x ⊖ x_d
+  const Eigen::MatrixXd* M = nullptr;      // n×n
+  const Eigen::MatrixXd* C = nullptr;      // n×n, Ṁ = C + Cᵀ
+  const Eigen::VectorXd* g = nullptr;      // n
+  const Eigen::VectorXd* qd = nullptr;     // n
+  const Eigen::MatrixXd* J = nullptr;      // m×n, stacked task Jacobians
+  const Eigen::MatrixXd* Jdot = nullptr;   // m×n, their J̇
+  const Eigen::VectorXd* xd_d = nullptr;   // m, ẋ_d
+  const Eigen::VectorXd* xdd_d = nullptr;  // m, ẍ_d
+  const Eigen::VectorXd* error = nullptr;  // m, x̃ = x ⊖ x_d
 };
 
 /// What the law writes: v, v_r, s (m) and τ (n).
@@ -56,14 +58,31 @@ struct LawOutputs {
   Eigen::VectorXd* tau = nullptr;
 };
 
+/// Law (20) or (22) on a StackDecomposition, with its workspace sized once.
 class TrackingLaw {
  public:
   /// `gains` has one entry per task of `layout`, sized like the task; they are
   /// not checked here (TrackingController does, with the task names).
+  /// @param dof     n, the number of joints.
+  /// @param layout  the stack's task dimensions m_i.
+  /// @param gains   one entry per task: K′_i and D′_i (m_i×m_i) or a damping factor.
+  /// @param law     (20) or (22).
+  /// @pre Each gain is m_i×m_i symmetric positive definite, the damping factor
+  ///      > 0 where D′_i is empty.
+  /// @throws std::out_of_range if `gains` has fewer entries than `layout` tasks.
+  /// @setup
   TrackingLaw(int dof, StackLayout layout, const std::vector<LawGains>& gains, ControlLaw law);
 
+  /// (20) or (22).
+  /// @realtime
   ControlLaw law() const { return law_; }
-  /// Evaluates the law; no allocation, no throw.
+  /// Evaluates the law: v, v_r, s and τ from the decomposition and the inputs.
+  /// @param d    the decomposition at this instant (sizes m, n of the constructor).
+  /// @param in   M, C (n×n), g, q̇ (n), J, J̇ (m×n), ẋ_d, ẍ_d, x̃ (m).
+  /// @param out  v, v_r, s (m) and τ (n), written.
+  /// @pre Every pointer of `in` and `out` is non-null and points to an object
+  ///      of the size given; the outputs do not alias the inputs.
+  /// @realtime
   void evaluate(const StackDecomposition& d, const LawInputs& in, const LawOutputs& out);
 
  private:
@@ -77,7 +96,7 @@ class TrackingLaw {
 
   ControlLaw law_;
   StackLayout layout_;
-  Eigen::MatrixXd Kp_, Dp_fixed_;      // m×m, block-diagonal K′ and fixed D′ blocks
+  Eigen::MatrixXd Kp_, Dp_fixed_;       // m×m, block-diagonal K′ and fixed D′ blocks
   std::vector<double> damping_factor_;  // per task; 0 where D′ is fixed
   // m-vectors, read and written by blocks: w, ẇ, x̃̇ = J q̇ − ẋ_d, v̇_r, f, scratch
   Eigen::VectorXd w_, wdot_, xtilde_dot_, vr_dot_, f_, a_, b_;
