@@ -11,18 +11,37 @@
 
 namespace hitrack {
 
+/// A Plant integrating the dynamics (3) of a RobotModel.
 class ModelPlant final : public Plant {
  public:
-  /// Takes its own copy of the model.
+  /// Takes its own copy of the model (model.clone()); the state starts at zero.
+  /// @param model       the model to simulate (n joints).
+  /// @param integrator  explicit Euler or classical RK4.
+  /// @setup
   ModelPlant(const RobotModel& model, Integrator integrator);
   int dof() const override { return model_->dof(); }
   std::string name() const override { return "model"; }
+  /// Sets the state.
+  /// @param q, qd  joint positions and velocities, size n each.
+  /// @throws std::invalid_argument for wrong sizes (nothing is allocated).
   void reset(const Eigen::Ref<const Eigen::VectorXd>& q,
              const Eigen::Ref<const Eigen::VectorXd>& qd) override;
+  /// One Euler step or four RK4 stages of q̈ = M⁻¹(τ − C q̇ − g), τ held.
+  /// @param tau  joint torques, size n.
+  /// @param dt   the step, s (> 0).
+  /// @throws std::invalid_argument for a τ of the wrong size, checked before
+  ///         anything is computed; otherwise it allocates nothing and does not
+  ///         throw.
   void step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) override;
   const Eigen::VectorXd& q() const override { return q_; }
   const Eigen::VectorXd& qd() const override { return qd_; }
-  /// Joint accelerations at (q, q̇) under τ.
+  /// Joint accelerations q̈ = M⁻¹(τ − C q̇ − g) at (q, q̇) under τ. Updates the
+  /// plant's own model copy, not the state.
+  /// @param q, qd  joint positions and velocities, size n each.
+  /// @param tau    joint torques, size n.
+  /// @param qdd    output, size n.
+  /// @pre Every argument has size n (not checked).
+  /// @realtime
   void acceleration(const Eigen::Ref<const Eigen::VectorXd>& q,
                     const Eigen::Ref<const Eigen::VectorXd>& qd,
                     const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> qdd);

@@ -31,31 +31,43 @@
 
 namespace hitrack {
 
+/// What of the URDF MuJoCo keeps beyond rigid-body dynamics (all off by default).
 struct MujocoOptions {
-  /// Keep <collision> geometry and MuJoCo's contact constraints.
+  /// Keep `<collision>` geometry and MuJoCo's contact constraints.
   bool contacts = false;
   /// Enforce the URDF's joint ranges as MuJoCo limit constraints.
   bool joint_limits = false;
-  /// Keep the URDF's <dynamics damping friction> (MuJoCo damping, friction loss).
+  /// Keep the URDF's `<dynamics damping friction>` (MuJoCo damping, friction loss).
   bool joint_dynamics = false;
 };
 
-/// The URDF text handed to MuJoCo (see the header comment). Throws
-/// std::invalid_argument, naming `source`, if the text is not an XML document
-/// whose root element is <robot>.
+/// The URDF text handed to MuJoCo (see the header comment).
+/// @param urdf_xml  the URDF text.
+/// @param options   what to keep (`<collision>` elements for contacts).
+/// @param source    the file name, for messages.
+/// @throws std::invalid_argument, naming `source`, if the text is not an XML
+///         document whose root element is `<robot>`.
+/// @setup
 std::string urdf_for_mujoco(const std::string& urdf_xml, const MujocoOptions& options,
                             const std::string& source);
 
 /// MuJoCo's M, C q̇ + g, g and body kinematics for the joints of a model, in the
-/// model's joint order and the base frame.
+/// model's joint order and the base frame. An offline check (`hitrack
+/// model-check`), not for a control loop.
 class MujocoModelEvaluator {
  public:
+  /// Loads the URDF into MuJoCo and evaluates it at q = q̇ = 0.
+  /// \param urdf_path    the URDF file (read by MuJoCo's own parser).
   /// \param joint_names  the model's joints, in its order; MuJoCo must have exactly
   ///                     these (hinge or slide) joints.
   /// \param base         the link whose frame is "world" for poses, Jacobians and
   ///                     `gravity`; it must be fixed to the URDF's root.
   /// \param gravity      gravitational acceleration in the base frame, m/s².
-  /// Throws std::invalid_argument / std::runtime_error naming the file.
+  /// @throws std::runtime_error for an unreadable file; std::invalid_argument
+  ///         for a file that is not a URDF, that MuJoCo cannot compile, a joint
+  ///         list that does not match MuJoCo's joints, an unknown base body or
+  ///         one not fixed to the world. Both name the file.
+  /// @setup
   MujocoModelEvaluator(const std::string& urdf_path, const std::vector<std::string>& joint_names,
                        const std::string& base,
                        const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81));
@@ -63,8 +75,11 @@ class MujocoModelEvaluator {
   MujocoModelEvaluator(const MujocoModelEvaluator&) = delete;
   MujocoModelEvaluator& operator=(const MujocoModelEvaluator&) = delete;
 
+  /// n, the number of joints.
   int dof() const;
-  /// Evaluates MuJoCo at (q, q̇) (sizes dof()).
+  /// Evaluates MuJoCo at (q, q̇): gravity() at (q, 0), then bias() and inertia().
+  /// @param q, qd  joint positions and velocities, size n each, in the model's order.
+  /// @throws std::invalid_argument if q or q̇ is not of size n.
   void evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
                 const Eigen::Ref<const Eigen::VectorXd>& qd);
   /// M(q) from mj_fullM, n×n.
@@ -74,17 +89,25 @@ class MujocoModelEvaluator {
   /// g(q): qfrc_bias at q̇ = 0, size n.
   const Eigen::VectorXd& gravity() const { return gravity_; }
 
+  /// True if MuJoCo's model has a body of this name (the URDF link's).
   bool has_body(const std::string& name) const;
   /// Pose (base ← body) and 6×n Jacobian (linear rows first, base coordinates,
   /// the model's joint order) of a body's frame at the last evaluate().
-  /// Throws std::invalid_argument for an unknown body.
+  /// @param body      the body (URDF link) name.
+  /// @param pose      output, base ← body.
+  /// @param jacobian  output, 6×n (resized).
+  /// @throws std::invalid_argument for an unknown body.
+  /// @setup
   void body_kinematics(const std::string& body, Eigen::Isometry3d& pose, Matrix6Xd& jacobian) const;
   /// MuJoCo's compiled inertia of a body plus the bodies welded to it without a
   /// joint (as KdlModel lumps fixed links), in the body frame.
+  /// @param body  the body (URDF link) name.
+  /// @throws std::invalid_argument for an unknown body.
+  /// @setup
   LinkInertia body_inertia(const std::string& body) const;
   /// Sum of the masses of the bodies that move (kg).
   double moving_mass() const;
-  /// The names of the compiler attributes that the URDF's own <mujoco> block sets.
+  /// The names of the compiler attributes that the URDF's own `<mujoco>` block sets.
   const std::vector<std::string>& urdf_compiler_attributes() const;
 
  private:

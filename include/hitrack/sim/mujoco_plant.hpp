@@ -29,14 +29,22 @@
 
 namespace hitrack {
 
+/// A Plant simulated by MuJoCo from a URDF (see the header comment).
 class MujocoPlant final : public Plant {
  public:
+  /// Loads the URDF into MuJoCo and resets to q = q̇ = 0.
+  /// \param urdf_path    the URDF file (read by MuJoCo's own parser).
   /// \param joint_names  the controller model's joints, in its order (e.g.
   ///                     RobotModel::joint_names()); MuJoCo must have exactly these.
-  /// \param dt           the time step, s (> 0).
+  /// \param integrator   MuJoCo's semi-implicit Euler or RK4 (see the header comment).
+  /// \param dt           the time step, s (> 0, finite).
   /// \param gravity      gravitational acceleration in the URDF's root frame, m/s².
-  /// Throws std::invalid_argument / std::runtime_error naming the file and what is
-  /// wrong (unreadable URDF, MuJoCo's compiler error, a missing or extra joint).
+  /// \param options      contacts, joint limits, joint damping and friction.
+  /// @throws std::invalid_argument for a dt that is not positive and finite, a
+  ///         non-finite gravity, a file that is not a URDF, MuJoCo's compiler
+  ///         error, a missing or extra joint; std::runtime_error for an
+  ///         unreadable file. Both name the file and what is wrong.
+  /// @setup
   MujocoPlant(const std::string& urdf_path, const std::vector<std::string>& joint_names,
               Integrator integrator, double dt,
               const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81),
@@ -47,11 +55,19 @@ class MujocoPlant final : public Plant {
 
   int dof() const override { return static_cast<int>(q_.size()); }
   std::string name() const override { return "mujoco"; }
-  /// Throws std::invalid_argument for wrong sizes.
+  /// Restarts the simulation at (q, q̇), time 0, and clears a failed state.
+  /// @param q, qd  joint positions and velocities, size n each.
+  /// @throws std::invalid_argument for wrong sizes.
+  /// @setup
   void reset(const Eigen::Ref<const Eigen::VectorXd>& q,
              const Eigen::Ref<const Eigen::VectorXd>& qd) override;
-  /// One MuJoCo step of length dt under generalized forces τ (size dof()). No
-  /// allocation, no throw.
+  /// One MuJoCo step of length dt under generalized forces τ. After MuJoCo
+  /// reset its data (a bad state), q and q̇ are NaN and step() does nothing
+  /// until reset().
+  /// @param tau  generalized forces, size n (Nm or N).
+  /// @param dt   the step, s (> 0); becomes MuJoCo's time step.
+  /// @pre tau.size() == dof() (not checked); dt > 0.
+  /// @realtime (MuJoCo works in the arena of its preallocated data.)
   void step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) override;
   const Eigen::VectorXd& q() const override { return q_; }
   const Eigen::VectorXd& qd() const override { return qd_; }

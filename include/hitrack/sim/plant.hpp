@@ -10,19 +10,32 @@
 namespace hitrack {
 
 enum class Integrator { Euler, RK4 };
+/// "euler" or "rk4" (a static string).
+/// @realtime
 const char* to_string(Integrator integrator);
 
+/// A simulated robot with n joints (ModelPlant, MujocoPlant).
 class Plant {
  public:
   virtual ~Plant();
+  /// n, the number of joints.
   virtual int dof() const = 0;
   /// e.g. "model" or "mujoco".
   virtual std::string name() const = 0;
+  /// Sets the state.
+  /// @param q, qd  joint positions and velocities, size n each.
+  /// @throws std::invalid_argument for wrong sizes (both implementations).
   virtual void reset(const Eigen::Ref<const Eigen::VectorXd>& q,
                      const Eigen::Ref<const Eigen::VectorXd>& qd) = 0;
-  /// Advances by dt under constant τ.
+  /// Advances by dt under constant τ (zero-order hold).
+  /// @param tau  joint torques (Nm, or N for a prismatic joint), size n.
+  /// @param dt   the sampling period, s (> 0).
+  /// @note Whether it is real-time safe, and what it does with a τ of the wrong
+  ///       size, is the implementation's (ModelPlant::step(), MujocoPlant::step()).
   virtual void step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) = 0;
+  /// Joint positions, size n.
   virtual const Eigen::VectorXd& q() const = 0;
+  /// Joint velocities, size n.
   virtual const Eigen::VectorXd& qd() const = 0;
 };
 

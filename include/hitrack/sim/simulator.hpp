@@ -45,7 +45,19 @@ using StepObserver = std::function<void(double t, const Eigen::VectorXd& q,
 /// Called about once per wall-clock second with the fraction done.
 using ProgressCallback = std::function<void(double fraction)>;
 
-/// The plant must already be reset to the initial state.
+/// Runs the closed loop from t = 0 to `settings.duration`: steps 0 … N, N =
+/// round(duration/dt), the last one computed and reported, not applied.
+/// @param controller  the controller; its model has the plant's n joints.
+/// @param plant       the simulated robot, already reset to the initial state.
+/// @param settings    dt (s, > 0), duration (s, ≥ 0), divergence bounds, wall-clock budget.
+/// @param observer    called after every step (may be empty).
+/// @param progress    called about once per wall-clock second (may be empty).
+/// @return how far it got and why it stopped.
+/// @throws std::invalid_argument for a dt that is not finite and > 0, a
+///         duration that is not finite and ≥ 0, or a plant with another number
+///         of joints than the controller's model; whatever plant.step() or the
+///         callbacks throw.
+/// @setup An offline loop: it allocates (its buffers, the stop reason).
 SimulationResult simulate(TrackingController& controller, Plant& plant,
                           const SimulationSettings& settings, const StepObserver& observer = {},
                           const ProgressCallback& progress = {});

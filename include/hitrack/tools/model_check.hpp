@@ -33,6 +33,7 @@
 
 namespace hitrack {
 
+/// Options of check_model() (the flags of `hitrack model-check`).
 struct ModelCheckOptions {
   std::string urdf_path;
   std::string base = "base";
@@ -79,23 +80,34 @@ struct ModelCheckReport {
   double velocity_range = 0.0;
   std::vector<QuantityCheck> quantities;
   std::vector<InertiaDifference> inertia_differences;
-  /// Compiler attributes the URDF's own <mujoco> block sets.
+  /// Compiler attributes the URDF's own `<mujoco>` block sets.
   std::vector<std::string> urdf_compiler_attributes;
   /// What disagrees, in sentences (empty when everything passes).
   std::vector<std::string> explanations;
+  /// True if every quantity passed (KdlModel and NativeModel).
   bool passed() const;
+  /// The check of one quantity.
+  /// @param name  "M", "bias", "gravity", "tip_pose" or "tip_jacobian".
+  /// @throws std::invalid_argument for another name.
   const QuantityCheck& quantity(const std::string& name) const;
 };
 
-/// Loads both models and compares them. Throws std::invalid_argument /
-/// std::runtime_error (bad options, unreadable or invalid URDF, unknown links,
-/// a model MuJoCo cannot compile) with a message naming the file.
+/// Loads both models and compares them.
+/// @param options  the URDF, base and tip links, samples, seed, tolerance.
+/// @throws std::invalid_argument (bad options, invalid URDF, unknown links, a
+///         model MuJoCo cannot compile) or std::runtime_error (an unreadable
+///         file), with a message naming the file.
+/// @setup
 ModelCheckReport check_model(const ModelCheckOptions& options);
 
 /// A human-readable report (a table, the worst states, the verdict and, on
 /// failure, what disagrees).
+/// @param report  a report of check_model().
+/// @setup
 std::string format_text(const ModelCheckReport& report);
-/// The report as a JSON document; quantities.<name>.max_rel_error per quantity.
+/// The report as a JSON document; `quantities.NAME.max_rel_error` per quantity.
+/// @param report  a report of check_model().
+/// @setup
 std::string format_json(const ModelCheckReport& report);
 
 }  // namespace hitrack

@@ -32,8 +32,14 @@ struct RunOutputResult {
 };
 
 /// Runs the scenario into `directory` (replacing an earlier result there).
-/// Throws ScenarioError if the controller cannot be built (before anything is
-/// created) and std::runtime_error if the folder cannot be written.
+/// @param scenario   a loaded scenario.
+/// @param directory  the output folder; it must not exist, be empty or hold an
+///                   earlier result (a summary.json).
+/// @param options    controller override, observer, log_every, plot script.
+/// @throws ScenarioError if the controller or plant cannot be built (the
+///         controller is tried before anything is created); std::runtime_error
+///         if the folder cannot be replaced or written.
+/// @setup
 RunOutputResult run_to_directory(const Scenario& scenario, const std::filesystem::path& directory,
                                  const RunOutputOptions& options);
 
