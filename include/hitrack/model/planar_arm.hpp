@@ -37,13 +37,21 @@ struct PlanarArmParameters {
   Eigen::VectorXd position_lower, position_upper, effort_limit;
 };
 
+/// Closed-form planar n-link arm (see the header comment).
 class PlanarArm final : public RobotModel {
  public:
-  /// Throws std::invalid_argument for no links, non-positive lengths or masses,
-  /// negative inertias.
+  /// @param parameters  n links (length m, mass kg, centre of mass m, inertia
+  ///                    kg m²), gravity (m/s², along −y), optional limits (size n).
+  /// @throws std::invalid_argument for no links, non-positive lengths or
+  ///         masses, negative inertias, a non-finite centre of mass, a negative
+  ///         or non-finite gravity, or limits of a size other than 0 or n.
+  /// @setup
   explicit PlanarArm(PlanarArmParameters parameters);
+  /// "planar".
   std::string backend() const override { return "planar"; }
+  /// @setup
   std::unique_ptr<RobotModel> clone() const override;
+  /// The parameters, with limits filled in (±inf where none was given).
   const PlanarArmParameters& parameters() const { return parameters_; }
 
  protected:

@@ -47,6 +47,9 @@ struct FrameKinematics {
   Matrix6Xd jacobian_dot;
 };
 
+/// The dynamics (3) and frame kinematics of an n-joint robot (see the header
+/// comment). The accessors are real-time safe, except frame_name() and
+/// frame_requested(), which throw std::out_of_range for an unknown index.
 class RobotModel {
  public:
   virtual ~RobotModel();
@@ -56,38 +59,61 @@ class RobotModel {
   /// Short backend name, e.g. "planar", "kdl", "native".
   virtual std::string backend() const = 0;
   /// Deep copy with its own workspace (frame table and requests included).
+  /// @setup
   virtual std::unique_ptr<RobotModel> clone() const = 0;
 
   // ------------------------------------------------------------ joints
+  /// The joints' names, size n, in the order of q.
   const std::vector<std::string>& joint_names() const { return joint_names_; }
-  /// Joint position limits (−inf/+inf where none), size n.
+  /// Lower joint position limits (−inf where none), size n.
   const Eigen::VectorXd& position_lower() const { return position_lower_; }
+  /// Upper joint position limits (+inf where none), size n.
   const Eigen::VectorXd& position_upper() const { return position_upper_; }
   /// Joint torque limits (+inf where none), size n.
   const Eigen::VectorXd& effort_limit() const { return effort_limit_; }
 
   // ------------------------------------------------------------ frames (setup)
+  /// Number of frames, native and added.
   int frame_count() const { return static_cast<int>(frames_.size()); }
+  /// @param index  0 … frame_count() − 1.
+  /// @throws std::out_of_range for another index.
   const std::string& frame_name(int index) const { return frames_.at(index).name; }
-  /// Index of a frame by name; throws std::invalid_argument naming the known frames.
+  /// Index of a frame by name.
+  /// @param name  the frame's name, e.g. a link's.
+  /// @throws std::invalid_argument naming the known frames if there is none.
+  /// @setup
   int find_frame(const std::string& name) const;
+  /// True if a frame of this name exists (a search by name: for setup code).
   bool has_frame(const std::string& name) const;
   /// Adds a frame rigidly attached to `parent` with `offset` (parent ← new).
-  /// Throws std::invalid_argument if the name exists or the parent does not.
+  /// @param name    the new frame's name (unique).
+  /// @param parent  an existing frame's name.
+  /// @param offset  pose of the new frame in the parent frame (m).
+  /// @return the new frame's index (frames are only ever appended).
+  /// @throws std::invalid_argument if the name exists or the parent does not.
+  /// @setup
   int add_frame(const std::string& name, const std::string& parent,
                 const Eigen::Isometry3d& offset);
   /// Asks update() and update_kinematics() to compute this frame (and what it
-  /// hangs on). Setup only.
+  /// hangs on).
+  /// @param index  0 … frame_count() − 1.
+  /// @throws std::out_of_range for another index.
+  /// @setup
   void request_frame(int index);
+  /// True if the frame is computed by update() (requested, or a parent of one).
+  /// @param index  0 … frame_count() − 1.
+  /// @throws std::out_of_range for another index.
   bool frame_requested(int index) const { return frames_.at(index).requested; }
 
   // ------------------------------------------------------------ evaluation (real time)
   /// Evaluates M, C, g and every requested frame at (q, q̇).
-  /// @param q, qd  joint positions and velocities, size n each.
+  /// @param q, qd  joint positions (rad, or m for a prismatic joint) and
+  ///               velocities, size n each.
   /// @return false, with nothing evaluated or changed, if q or q̇ is not of
   ///         size n; true otherwise. Non-finite input gives non-finite output:
   ///         callers check finiteness.
-  /// Real-time safe: no allocation, no throw.
+  /// @realtime For the backends of this library (a new backend must keep
+  ///           compute_dynamics() and compute_native_frame() so).
   bool update(const Eigen::Ref<const Eigen::VectorXd>& q,
               const Eigen::Ref<const Eigen::VectorXd>& qd);
   /// Evaluates every requested frame (and q(), qd()) at (q, q̇), the same values
@@ -95,8 +121,10 @@ class RobotModel {
   /// and gravity() are stale (they may still belong to an earlier update(), or,
   /// for a backend without a kinematics-only pass, to this state) and must not
   /// be read as those of (q, q̇). For models whose users read frames only.
-  /// @return false, with nothing evaluated or changed, if q or q̇ is not of size n.
-  /// Real-time safe: no allocation, no throw.
+  /// @param q, qd  joint positions and velocities, size n each.
+  /// @return false, with nothing evaluated or changed, if q or q̇ is not of
+  ///         size n; true otherwise.
+  /// @realtime For the backends of this library.
   bool update_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
                          const Eigen::Ref<const Eigen::VectorXd>& qd);
 
@@ -109,24 +137,42 @@ class RobotModel {
   /// g(q), size n, at the last update() (stale after update_kinematics()).
   const Eigen::VectorXd& gravity() const { return gravity_; }
   /// A requested frame's kinematics after update() or update_kinematics().
+  /// @param index  a frame index (from find_frame() or add_frame()).
+  /// @pre 0 ≤ index < frame_count() (not checked); the frame is requested
+  ///      (otherwise its values are stale).
+  /// @realtime
   const FrameKinematics& frame(int index) const { return frames_[index].kinematics; }
-  /// The (q, q̇) of the last update() or update_kinematics().
+  /// The q of the last update() or update_kinematics(), size n.
   const Eigen::VectorXd& q() const { return q_; }
+  /// The q̇ of the last update() or update_kinematics(), size n.
   const Eigen::VectorXd& qd() const { return qd_; }
 
  protected:
+  /// n joints named "joint1" … "jointN", no limits, M = E, C = 0, g = 0.
+  /// @param dof  n (≥ 1).
+  /// @throws std::invalid_argument for dof < 1.
   explicit RobotModel(int dof);
   RobotModel(const RobotModel&) = default;
   RobotModel& operator=(const RobotModel&) = delete;
 
   /// Backends call this in their constructor for each frame they compute
-  /// themselves; returns its index.
+  /// themselves.
+  /// @param name  the frame's name (unique).
+  /// @return its native index, the one compute_native_frame() receives.
+  /// @throws std::invalid_argument for a name that exists.
   int add_native_frame(const std::string& name);
-  /// Backends set joint names and limits in their constructor (sizes n).
+  /// Backends set joint names and limits in their constructor.
+  /// @param names   n joint names.
+  /// @param lower   lower position limits, size n.
+  /// @param upper   upper position limits, size n.
+  /// @param effort  torque limits, size n.
+  /// @throws std::invalid_argument for another size than n.
   void set_joints(std::vector<std::string> names, Eigen::VectorXd lower, Eigen::VectorXd upper,
                   Eigen::VectorXd effort);
 
-  /// Fill inertia_, coriolis_, gravity_ at (q, q̇).
+  /// Fill inertia_, coriolis_, gravity_ at (q, q̇) (sizes n, checked by the
+  /// caller), and prepare what compute_native_frame() needs. Must not allocate
+  /// or throw (update() promises it).
   virtual void compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
                                 const Eigen::Ref<const Eigen::VectorXd>& qd) = 0;
   /// Prepare what compute_native_frame() needs at (q, q̇), without M, C, g (for
