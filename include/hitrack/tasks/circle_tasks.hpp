@@ -32,17 +32,29 @@
 
 namespace hitrack {
 
+/// x₃ = s |d|², m_i = 1 (see the header comment).
 class CircleRadiusTask final : public Task {
  public:
-  /// Throws std::invalid_argument for an unknown frame, a non-finite centre or
-  /// offset, or a scale that is not positive and finite.
+  /// Requests `frame` from `model`.
+  /// @param name    the task's name.
+  /// @param model   the robot model (n joints); the frame is requested.
+  /// @param frame   the frame the point p is fixed on.
+  /// @param centre  (p_x0, p_y0), m, world coordinates.
+  /// @param scale   s > 0 (1/m); unit_gradient_scale(r_d) for a radial error in m.
+  /// @param offset  the point in the frame's coordinates, m.
+  /// @throws std::invalid_argument for an unknown frame, a non-finite centre or
+  ///         offset, or a scale that is not positive and finite.
+  /// @setup
   CircleRadiusTask(std::string name, RobotModel& model, const std::string& frame,
                    const Eigen::Vector2d& centre, double scale = 1.0,
                    const Eigen::Vector3d& offset = Eigen::Vector3d::Zero());
 
   /// s = 1/(2r): J is the unit radial row on the circle of radius r > 0.
+  /// @param radius  r_d, m (> 0).
+  /// @realtime
   static double unit_gradient_scale(double radius) { return 0.5 / radius; }
 
+  /// "circle_radius".
   std::string type() const override { return "circle_radius"; }
   std::unique_ptr<Task> clone() const override;
   void update(const RobotModel& model, double t) override;
@@ -61,16 +73,26 @@ class CircleRadiusTask final : public Task {
   Eigen::MatrixXd Jv_, Jv_dot_;  // 3×n workspace
 };
 
+/// x₄ = p_x − p_x0 and/or x₅ = p_y − p_y0, m_i = 1 or 2 (see the header comment).
 class CircleCoordinateTask final : public Task {
  public:
-  /// `axes`: {0} (x₄ = p_x − p_x0, "circle_x"), {1} (x₅ = p_y − p_y0, "circle_y")
-  /// or {0, 1} (both, "circle_xy", e.g. the signal of a quadrant gate).
-  /// Throws std::invalid_argument for an unknown frame, other axes, or a
-  /// non-finite centre or offset.
+  /// Requests `frame` from `model`.
+  /// @param name    the task's name.
+  /// @param model   the robot model (n joints); the frame is requested.
+  /// @param frame   the frame the point p is fixed on.
+  /// @param centre  (p_x0, p_y0), m, world coordinates.
+  /// @param axes    {0} (x₄ = p_x − p_x0, "circle_x"), {1} (x₅ = p_y − p_y0,
+  ///                "circle_y") or {0, 1} (both, "circle_xy", e.g. the signal of
+  ///                a quadrant gate).
+  /// @param offset  the point in the frame's coordinates, m.
+  /// @throws std::invalid_argument for an unknown frame, other axes, or a
+  ///         non-finite centre or offset.
+  /// @setup
   CircleCoordinateTask(std::string name, RobotModel& model, const std::string& frame,
                        const Eigen::Vector2d& centre, std::vector<int> axes,
                        const Eigen::Vector3d& offset = Eigen::Vector3d::Zero());
 
+  /// "circle_x", "circle_y" or "circle_xy".
   std::string type() const override;
   std::unique_ptr<Task> clone() const override;
   void update(const RobotModel& model, double t) override;

@@ -38,19 +38,35 @@
 
 namespace hitrack {
 
+/// Euler or Tait–Bryan angles of a frame's orientation, m_i = 3 (see the
+/// header comment).
 class EulerTask final : public Task {
  public:
-  /// Throws std::invalid_argument for an unknown frame, a reference orientation
-  /// that is not a rotation (orthonormal within 1e−9, determinant +1), or a band
-  /// outside (0, 1).
+  /// Requests `frame` from `model`.
+  /// @param name                   the task's name.
+  /// @param model                  the robot model (n joints); the frame is requested.
+  /// @param frame                  the frame whose orientation is the task.
+  /// @param sequence               the chart, e.g. EulerSequence::ZYZ.
+  /// @param reference_orientation  R₀, a rotation matrix (default E).
+  /// @param singular_band          δ of the regularised inverse, in (0, 1).
+  /// @throws std::invalid_argument for an unknown frame, a reference
+  ///         orientation that is not a rotation (orthonormal within 1e−9,
+  ///         determinant +1), or a band outside (0, 1).
+  /// @setup
   EulerTask(std::string name, RobotModel& model, const std::string& frame, EulerSequence sequence,
             const Eigen::Matrix3d& reference_orientation = Eigen::Matrix3d::Identity(),
             double singular_band = kDefaultEulerSingularBand);
 
+  /// "euler".
   std::string type() const override { return "euler"; }
   std::unique_ptr<Task> clone() const override;
   void update(const RobotModel& model, double t) override;
   /// out_k = wrap(x_k − x_d,k) to (−π, π] for each of the three angles.
+  /// @param x    angles, size 3 (rad).
+  /// @param xd   desired angles, size 3 (rad).
+  /// @param out  output, size 3 (rad).
+  /// @pre All three have size 3 (not checked).
+  /// @realtime
   void difference(const Eigen::Ref<const Eigen::VectorXd>& x,
                   const Eigen::Ref<const Eigen::VectorXd>& xd,
                   Eigen::Ref<Eigen::VectorXd> out) const override;
@@ -61,6 +77,7 @@ class EulerTask final : public Task {
   double singular_band() const { return singular_band_; }
   /// Distance (rad) of the current second angle from the chart's singularity,
   /// after update() (euler_singularity_distance of value()).
+  /// @realtime
   double singularity_distance() const;
 
  private:

@@ -43,25 +43,36 @@
 
 namespace hitrack {
 
+/// A chart's validity rule: signal ↦ coefficient in {0, 1} (stateless, const).
 class GateRule {
  public:
   virtual ~GateRule();
   /// Short type name as in scenario files, e.g. "euler_singularity".
+  /// @setup Returns a new string.
   virtual std::string type() const = 0;
   /// True if the rule can read a signal of this size.
+  /// @param signal_dim  the signal's size.
+  /// @realtime
   virtual bool accepts(int signal_dim) const = 0;
   /// What signal the rule expects, for setup error messages.
+  /// @setup Returns a new string.
   virtual std::string expected_signal() const = 0;
-  /// The coefficient, 0 or 1, for `signal` (size accepted by accepts()).
-  /// Real-time safe: no allocation, no throw.
+  /// The coefficient, 0 or 1, for `signal`.
+  /// @param signal  the chart value (3 angles, or 1 or 2 circle values).
+  /// @pre accepts(signal.size()).
+  /// @realtime
   virtual double evaluate(const Eigen::Ref<const Eigen::VectorXd>& signal) const = 0;
 };
 
+/// β = 0 within `margin` of the chart's singularity, 1 elsewhere (header comment).
 class EulerSingularityGate final : public GateRule {
  public:
   /// Default margin of Section VII.
   static constexpr double kDefaultMargin = 0.15;
-  /// Throws std::invalid_argument for a margin outside [0, π/2).
+  /// @param sequence  the chart whose angles the signal is.
+  /// @param margin    rad, in [0, π/2).
+  /// @throws std::invalid_argument for a margin outside [0, π/2).
+  /// @setup
   explicit EulerSingularityGate(EulerSequence sequence, double margin = kDefaultMargin);
 
   std::string type() const override { return "euler_singularity"; }
@@ -77,12 +88,16 @@ class EulerSingularityGate final : public GateRule {
   double margin_;
 };
 
+/// b = 1 on [θ₁, θ₂) ∪ [θ₃, θ₄), 0 elsewhere (see the header comment).
 class CircleQuadrantGate final : public GateRule {
  public:
   /// θ₁ … θ₄ = π/4, 3π/4, 5π/4, 7π/4 (see the header comment).
+  /// @realtime
   static std::array<double, 4> default_thetas();
-  /// Throws std::invalid_argument unless the θ_k are finite and
-  /// θ₁ ≤ θ₂ ≤ θ₃ ≤ θ₄ ≤ θ₁ + 2π.
+  /// @param thetas  θ₁ … θ₄, rad.
+  /// @throws std::invalid_argument unless the θ_k are finite and
+  ///         θ₁ ≤ θ₂ ≤ θ₃ ≤ θ₄ ≤ θ₁ + 2π.
+  /// @setup
   explicit CircleQuadrantGate(const std::array<double, 4>& thetas = default_thetas());
 
   std::string type() const override { return "circle_quadrant"; }
@@ -92,6 +107,9 @@ class CircleQuadrantGate final : public GateRule {
 
   const std::array<double, 4>& thetas() const { return thetas_; }
   /// θ of a signal: signal(0) for size 1, atan2(signal(1), signal(0)) for size 2.
+  /// @param signal  θ (size 1) or (p_x − p_x0, p_y − p_y0) (size 2).
+  /// @pre signal.size() is 1 or 2.
+  /// @realtime
   static double angle(const Eigen::Ref<const Eigen::VectorXd>& signal);
 
  private:

@@ -77,30 +77,60 @@
 namespace hitrack {
 
 enum class GateSource { current, desired, both };
+/// "current", "desired" or "both" (a static string).
+/// @realtime
 const char* to_string(GateSource source);
-/// "current", "desired" or "both"; throws std::invalid_argument otherwise.
+/// Parses "current", "desired" or "both".
+/// @param name  the source's name, as in scenario files.
+/// @throws std::invalid_argument for any other name.
+/// @setup
 GateSource gate_source_from_string(const std::string& name);
 
+/// A task switched on and off by a GateRule: x = β x_inner (see the header
+/// comment). The accessors are real-time safe.
 class GatedTask final : public Task {
  public:
-  /// `inner`: the chart (owned). `rule`: shared. `desired_signal`: required for
-  /// desired/both, forbidden for current. `current_signal`: optional task (owned)
-  /// whose value is the current signal, default the inner task; forbidden for
-  /// desired. Throws std::invalid_argument for a null inner task or rule, a
-  /// missing or superfluous signal source, a signal size the rule does not
-  /// accept, a signal task built for another number of joints, or an
-  /// EulerSingularityGate whose sequence is not that of the EulerTask it reads.
+  /// Ownership: `inner` and `current_signal` are owned (and deep-copied by
+  /// clone()); `rule` and `desired_signal` are shared.
+  /// @param name            the task's name.
+  /// @param inner           the chart, m_i rows on n joints; not null.
+  /// @param rule            the validity rule; not null.
+  /// @param source          which signal the rule reads.
+  /// @param desired_signal  a reference of the UNGATED signal chart: required
+  ///                        for desired/both, forbidden for current.
+  /// @param current_signal  optional task whose value is the current signal
+  ///                        (default: the inner task); forbidden for desired.
+  /// @throws std::invalid_argument for a null inner task or rule, a missing or
+  ///         superfluous signal source, a signal size the rule does not accept,
+  ///         current and desired signals of different sizes, a signal task
+  ///         built for another number of joints, or an EulerSingularityGate
+  ///         whose sequence is not that of the EulerTask it reads.
+  /// @setup
   GatedTask(std::string name, std::unique_ptr<Task> inner, std::shared_ptr<const GateRule> rule,
             GateSource source = GateSource::desired,
             std::shared_ptr<Reference> desired_signal = nullptr,
             std::unique_ptr<Task> current_signal = nullptr);
 
+  /// "gated".
   std::string type() const override { return "gated"; }
+  /// Deep copy of the inner and signal tasks; rule and desired-signal reference
+  /// shared; the switch record copied.
+  /// @setup
   std::unique_ptr<Task> clone() const override;
-  /// Updates the inner (and signal) task, evaluates the rule, writes β·(x, J, J̇)
-  /// and records a switch. Real-time safe.
+  /// Updates the inner (and signal) task, evaluates the desired-signal
+  /// reference at t and the rule, writes β·(x, J, J̇) and records a switch.
+  /// @param model  the model the tasks were built on, updated at (q, q̇).
+  /// @param t      time, s (the desired signal is read at t).
+  /// @pre `model` has the frames the inner and signal tasks requested.
+  /// @realtime As long as the inner task, the signal task, the reference and
+  ///           the rule are (those of this library are).
   void update(const RobotModel& model, double t) override;
   /// 0 while gated off; the inner task's x ⊖ x_d while on.
+  /// @param x    task value, size m_i.
+  /// @param xd   desired value, size m_i.
+  /// @param out  output, size m_i.
+  /// @pre All three have size m_i (not checked).
+  /// @realtime
   void difference(const Eigen::Ref<const Eigen::VectorXd>& x,
                   const Eigen::Ref<const Eigen::VectorXd>& xd,
                   Eigen::Ref<Eigen::VectorXd> out) const override;
@@ -127,6 +157,7 @@ class GatedTask final : public Task {
   const std::shared_ptr<Reference>& desired_signal_reference() const { return desired_signal_; }
   /// Forget the switch record (not the coefficient): the next update counts
   /// from the current β.
+  /// @realtime
   void reset_switch_record();
 
  private:

@@ -9,17 +9,28 @@
 
 namespace hitrack {
 
+/// x = (q_j, j ∈ joints), J = selection, J̇ = 0.
 class JointTask final : public Task {
  public:
-  /// All joints of `model`.
+  /// All joints of `model` (m_i = n).
+  /// @param name   the task's name.
+  /// @param model  the robot model (n joints); only its size is read.
+  /// @setup
   JointTask(std::string name, const RobotModel& model);
-  /// The joints with these 0-based indices, in this order. Throws
-  /// std::invalid_argument for an empty list, out-of-range or repeated indices.
+  /// The joints with these 0-based indices, in this order (m_i = joints.size()).
+  /// @param name    the task's name.
+  /// @param model   the robot model (n joints); only its size is read.
+  /// @param joints  indices in 0 … n − 1, each at most once.
+  /// @throws std::invalid_argument for an empty list, out-of-range or repeated
+  ///         indices.
+  /// @setup
   JointTask(std::string name, const RobotModel& model, std::vector<int> joints);
 
+  /// "joint".
   std::string type() const override { return "joint"; }
   std::unique_ptr<Task> clone() const override;
   void update(const RobotModel& model, double t) override;
+  /// The selected joint indices, in the order of x.
   const std::vector<int>& joints() const { return joints_; }
 
  private:

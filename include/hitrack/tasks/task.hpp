@@ -18,6 +18,8 @@
 
 namespace hitrack {
 
+/// A task x_i = f_i(q) of m_i rows on an n-joint model (see the header
+/// comment). The accessors are real-time safe.
 class Task {
  public:
   virtual ~Task();
@@ -31,11 +33,16 @@ class Task {
   virtual std::string type() const = 0;
   /// Deep copy. The copy reads frames by index, so it works on `model.clone()`
   /// of the model it was built on.
+  /// @setup
   virtual std::unique_ptr<Task> clone() const = 0;
 
   /// Refresh value(), jacobian(), jacobian_dot() from `model`, which has been
-  /// updated at (q, q̇) = (model.q(), model.qd()); t is the time (for tasks
-  /// whose validity rule depends on it). Real-time safe.
+  /// updated at (q, q̇) = (model.q(), model.qd()).
+  /// @param model  the model the task was built on (or a clone of it), after
+  ///               RobotModel::update() or update_kinematics() at (q, q̇).
+  /// @param t      time, s (for tasks whose validity rule depends on it).
+  /// @pre `model` has the frames the task requested at construction.
+  /// @realtime For every task of this library.
   virtual void update(const RobotModel& model, double t) = 0;
 
   /// x_i, size m_i.
@@ -45,12 +52,22 @@ class Task {
   /// J̇_i, m_i×n, the exact time derivative along the current motion.
   const Eigen::MatrixXd& jacobian_dot() const { return jacobian_dot_; }
 
-  /// out = x ⊖ x_d (sizes m_i). Default: x − x_d.
+  /// out = x ⊖ x_d. Default: x − x_d.
+  /// @param x    task value, size m_i.
+  /// @param xd   desired value, size m_i.
+  /// @param out  output x̃, size m_i.
+  /// @pre All three have size m_i (not checked).
+  /// @realtime
   virtual void difference(const Eigen::Ref<const Eigen::VectorXd>& x,
                           const Eigen::Ref<const Eigen::VectorXd>& xd,
                           Eigen::Ref<Eigen::VectorXd> out) const;
 
  protected:
+  /// Zero value, J and J̇ of m_i rows and n columns.
+  /// @param name  the task's name, for messages and logs.
+  /// @param dim   m_i (≥ 1).
+  /// @param dof   n (≥ 1).
+  /// @throws std::invalid_argument for dim < 1 or dof < 1.
   Task(std::string name, int dim, int dof);
   Task(const Task&) = default;
   Task& operator=(const Task&) = delete;
