@@ -58,18 +58,35 @@ struct CirclePath {
   double ramp = 0.0;                                 // T_r ≥ 0, s (0: a step in θ̇)
 };
 
+/// A frame's orientation and position path (see the header comment). The
+/// accessors are real-time safe.
 class FrameTrajectory {
  public:
-  /// A fixed point `position` (no circle). Throws std::invalid_argument for a
-  /// start rotation that is not a rotation, a zero axis, rotations that are not
-  /// finite or whose end is not after their start, or non-finite values.
+  /// A fixed point `position` (no circle).
+  /// @param start_rotation  R_start, world ← frame (orthonormal, det +1).
+  /// @param rotations       the axis rotations, in order.
+  /// @param position        the point, m, world coordinates.
+  /// @throws std::invalid_argument for a start rotation that is not a rotation,
+  ///         a zero or non-finite axis, an angle, start or end that is not
+  ///         finite, an end not after its start, or a non-finite position.
+  /// @setup
   FrameTrajectory(const Eigen::Matrix3d& start_rotation, std::vector<AxisRotation> rotations,
                   const Eigen::Vector3d& position);
-  /// On a circle. Throws as above, and for a radius ≤ 0 or a negative ramp.
+  /// On a circle.
+  /// @param start_rotation  R_start, world ← frame (orthonormal, det +1).
+  /// @param rotations       the axis rotations, in order.
+  /// @param circle          centre (m), radius (m, > 0), start angle (rad), start
+  ///                        time (s), angular speed (rad/s), ramp (s, ≥ 0).
+  /// @throws std::invalid_argument as above, and for a non-finite centre, start
+  ///         angle, start time or speed, a radius ≤ 0 or a negative ramp.
+  /// @setup
   FrameTrajectory(const Eigen::Matrix3d& start_rotation, std::vector<AxisRotation> rotations,
                   const CirclePath& circle);
 
-  /// The sample at time t. Real-time safe.
+  /// The sample at time t.
+  /// @param t    time, s.
+  /// @param out  output: rotation, ω, ω̇ (rad/s, rad/s²), p, ṗ, p̈ (m, m/s, m/s²).
+  /// @realtime
   void evaluate(double t, FrameSample& out) const;
 
   const Eigen::Matrix3d& start_rotation() const { return start_rotation_; }
@@ -77,6 +94,11 @@ class FrameTrajectory {
   bool on_circle() const { return on_circle_; }
   const CirclePath& circle() const { return circle_; }
   /// θ(t), θ̇(t), θ̈(t) of the circle (0 rates for a fixed point).
+  /// @param t           time, s.
+  /// @param theta       output θ, rad.
+  /// @param theta_dot   output θ̇, rad/s.
+  /// @param theta_ddot  output θ̈, rad/s².
+  /// @realtime
   void circle_angle(double t, double& theta, double& theta_dot, double& theta_ddot) const;
 
  private:

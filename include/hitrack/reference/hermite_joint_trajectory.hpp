@@ -18,19 +18,35 @@
 
 namespace hitrack {
 
+/// Quintic Hermite interpolation of joint samples (see the header comment).
 class HermiteJointTrajectory final : public Reference {
  public:
-  /// Throws std::invalid_argument for fewer than two samples, sizes that
-  /// differ, times that do not strictly increase, or non-finite values.
+  /// @param times          t_0 < … < t_K, s (K ≥ 1).
+  /// @param positions      q_k, size n each.
+  /// @param velocities     q̇_k, size n each.
+  /// @param accelerations  q̈_k, size n each.
+  /// @throws std::invalid_argument for fewer than two samples, sizes that
+  ///         differ, times that do not strictly increase, or non-finite values.
+  /// @setup
   HermiteJointTrajectory(std::vector<double> times, std::vector<Eigen::VectorXd> positions,
                          std::vector<Eigen::VectorXd> velocities,
                          std::vector<Eigen::VectorXd> accelerations);
-  /// Real-time safe: no allocation, no throw (a binary search for the interval).
+  /// A binary search for the interval, then the quintic.
+  /// @param t    time, s.
+  /// @param x    output x_d(t), size dim().
+  /// @param xd   output ẋ_d(t), size dim().
+  /// @param xdd  output ẍ_d(t), size dim().
+  /// @pre The outputs have size dim() (not checked).
+  /// @realtime
   void evaluate(double t, Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xd,
                 Eigen::Ref<Eigen::VectorXd> xdd) override;
+  /// t_0 … t_K, s.
   const std::vector<double>& times() const { return times_; }
+  /// q_0 … q_K.
   const std::vector<Eigen::VectorXd>& positions() const { return positions_; }
+  /// t_0, s.
   double start_time() const { return times_.front(); }
+  /// t_K, s.
   double end_time() const { return times_.back(); }
 
  private:

@@ -51,9 +51,19 @@ struct IkTrajectoryResult {
 };
 
 /// Generates q_d for `frame` of `model` (cloned; the frame is requested on the
-/// clone). `seed` starts the static solve; `posture` is q_rest (size n).
-/// Throws std::invalid_argument for wrong sizes, non-positive durations/steps,
-/// an unknown frame, or an integration that produces non-finite values.
+/// clone).
+/// @param model     the robot model (n joints).
+/// @param frame     the frame that follows `path`.
+/// @param path      the frame trajectory (read during the call only).
+/// @param seed      starts the static solve at t₀, size n.
+/// @param posture   q_rest, size n.
+/// @param settings  timing (s), gains (1/s), ε, metric, Gauss–Newton steps.
+/// @return the trajectory and its residual errors.
+/// @throws std::invalid_argument for wrong sizes, a duration, dt or gain that
+///         is not > 0, a sample interval below dt or not a multiple of it, a
+///         negative posture gain or SVD threshold, an unknown frame, or an
+///         integration that produces non-finite values.
+/// @setup
 IkTrajectoryResult generate_ik_trajectory(const RobotModel& model, const std::string& frame,
                                           const FrameTrajectory& path, const Eigen::VectorXd& seed,
                                           const Eigen::VectorXd& posture,

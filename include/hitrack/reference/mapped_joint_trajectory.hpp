@@ -43,31 +43,48 @@
 
 namespace hitrack {
 
+/// q_d(t) and a kinematics-only model copy, evaluated once per t for every
+/// TaskMappedReference that shares it (see the header comment). The accessors
+/// are real-time safe.
 class MappedJointTrajectory {
  public:
-  /// Takes a copy of `model` (with its frame requests). `joint_reference` has
-  /// dimension model.dof(). Throws std::invalid_argument for a null reference or
-  /// a size mismatch.
+  /// Takes a copy of `model` (with its frame requests); shares `joint_reference`.
+  /// @param model            the model the tasks are built on (n joints).
+  /// @param joint_reference  q_d(t), dimension n; not null.
+  /// @throws std::invalid_argument for a null reference or a size mismatch.
+  /// @setup
   MappedJointTrajectory(const RobotModel& model, std::shared_ptr<Reference> joint_reference);
 
   /// Setup: prepares the shared model for `task`, built on `task_model` (the
   /// model this object was made from, or a clone of it, possibly with frames
   /// added or requested since): its frame requests are added to the copy.
-  /// Invalidates the cache. Throws std::invalid_argument if `task` or
-  /// `task_model` does not fit this model (backend, joints, frame table).
+  /// Invalidates the cache.
+  /// @param task_model  the model `task` was built on.
+  /// @param task        the task a reference will map through.
+  /// @throws std::invalid_argument if `task` or `task_model` does not fit this
+  ///         model (backend, joints, frame table).
+  /// @setup
   void add_task(const RobotModel& task_model, const Task& task);
 
   /// q_d, q̇_d, q̈_d at t and the model's requested frames at (q_d, q̇_d); a no-op
-  /// if the last evaluation was at the same t. Real-time safe.
+  /// if the last evaluation was at the same t.
+  /// @param t  time, s.
+  /// @pre No other thread evaluates this object or its references meanwhile.
+  /// @realtime As long as the joint reference is (those of this library are).
   void evaluate(double t);
 
   /// The shared model after evaluate(): frames and q(), qd() at (q_d, q̇_d);
   /// its inertia(), coriolis(), gravity() are not evaluated.
   const RobotModel& model() const { return *model_; }
+  /// q_d at the cached t, size n.
   const Eigen::VectorXd& q() const { return q_; }
+  /// q̇_d at the cached t, size n.
   const Eigen::VectorXd& qd() const { return qd_; }
+  /// q̈_d at the cached t, size n.
   const Eigen::VectorXd& qdd() const { return qdd_; }
+  /// The shared joint reference q_d(t).
   const std::shared_ptr<Reference>& joint_reference() const { return joint_reference_; }
+  /// n, the number of joints.
   int dof() const { return model_->dof(); }
 
   /// True once evaluate() has run since construction or the last add_task().

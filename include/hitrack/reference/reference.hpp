@@ -6,16 +6,26 @@
 
 namespace hitrack {
 
+/// x_d(t), ẋ_d(t), ẍ_d(t) of one task (m_i rows).
 class Reference {
  public:
   virtual ~Reference();
-  /// Dimension of x_d.
+  /// Dimension of x_d (m_i of the task it is for).
+  /// @realtime
   int dim() const { return dim_; }
-  /// Writes x_d(t), ẋ_d(t), ẍ_d(t) (each of size dim()).
+  /// Writes x_d(t), ẋ_d(t), ẍ_d(t).
+  /// @param t    time, s.
+  /// @param x    output x_d(t), size dim().
+  /// @param xd   output ẋ_d(t), size dim().
+  /// @param xdd  output ẍ_d(t), size dim().
+  /// @pre The outputs have size dim() (not checked).
+  /// @realtime For every reference of this library.
   virtual void evaluate(double t, Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xd,
                         Eigen::Ref<Eigen::VectorXd> xdd) = 0;
 
  protected:
+  /// @param dim  m_i (≥ 1).
+  /// @throws std::invalid_argument for dim < 1.
   explicit Reference(int dim);
 
  private:
@@ -25,6 +35,9 @@ class Reference {
 /// x_d = constant, ẋ_d = ẍ_d = 0.
 class ConstantReference final : public Reference {
  public:
+  /// @param value  x_d, size m_i ≥ 1, finite.
+  /// @throws std::invalid_argument for an empty or non-finite value.
+  /// @setup
   explicit ConstantReference(Eigen::VectorXd value);
   void evaluate(double t, Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xd,
                 Eigen::Ref<Eigen::VectorXd> xdd) override;

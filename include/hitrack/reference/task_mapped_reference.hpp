@@ -23,21 +23,39 @@
 
 namespace hitrack {
 
+/// x_d = f(q_d), ẋ_d = J q̇_d, ẍ_d = J q̈_d + J̇ q̇_d of one task (see the
+/// header comment).
 class TaskMappedReference final : public Reference {
  public:
-  /// `task` must have been built on `model` (its frames requested there);
-  /// `joint_reference` has dimension model.dof(). Copies of the model and task
-  /// are taken (the model's in a MappedJointTrajectory of its own). Throws
-  /// std::invalid_argument on size mismatch.
+  /// Copies of the model and task are taken (the model's in a
+  /// MappedJointTrajectory of its own); `joint_reference` is shared.
+  /// @param model            the model `task` was built on (n joints).
+  /// @param task             the task (m_i rows); its frames requested on `model`.
+  /// @param joint_reference  q_d(t), dimension n; not null.
+  /// @throws std::invalid_argument for a null joint reference or a size mismatch.
+  /// @setup
   TaskMappedReference(const RobotModel& model, const Task& task,
                       std::shared_ptr<Reference> joint_reference);
-  /// The same on a shared evaluation of q_d: `task` must have been built on
-  /// `model`, the model `joint_trajectory` was made from (or a clone of it);
-  /// its frames are requested in the shared copy (MappedJointTrajectory::add_task).
-  /// A copy of the task is taken. Throws std::invalid_argument for a null
-  /// `joint_trajectory`, a size mismatch or a model that does not fit.
+  /// The same on a shared evaluation of q_d: its frames are requested in the
+  /// shared copy (MappedJointTrajectory::add_task). A copy of the task is
+  /// taken; `joint_trajectory` is shared.
+  /// @param joint_trajectory  the shared q_d evaluation; not null.
+  /// @param model             the model `task` was built on: the one
+  ///                          `joint_trajectory` was made from, or a clone of it.
+  /// @param task              the task (m_i rows).
+  /// @throws std::invalid_argument for a null `joint_trajectory`, a size
+  ///         mismatch or a model that does not fit.
+  /// @setup
   TaskMappedReference(std::shared_ptr<MappedJointTrajectory> joint_trajectory,
                       const RobotModel& model, const Task& task);
+  /// Maps q_d(t) through the task; repeats the last result at the same t.
+  /// @param t    time, s.
+  /// @param x    output x_d(t), size m_i.
+  /// @param xd   output ẋ_d(t), size m_i.
+  /// @param xdd  output ẍ_d(t), size m_i.
+  /// @pre The outputs have size m_i; no other thread evaluates a reference of
+  ///      the same MappedJointTrajectory meanwhile.
+  /// @realtime
   void evaluate(double t, Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xd,
                 Eigen::Ref<Eigen::VectorXd> xdd) override;
 

@@ -13,14 +13,21 @@
 
 namespace hitrack {
 
+/// Straight segments between waypoints with quintic timing (see the header comment).
 class WaypointTrajectory final : public Reference {
  public:
-  /// Throws std::invalid_argument for fewer than one waypoint, sizes that
-  /// differ, times that do not strictly increase or are not finite.
+  /// @param times      t_0 < … < t_K, s.
+  /// @param waypoints  w_0 … w_K, all of one size (the reference's dimension).
+  /// @throws std::invalid_argument for no waypoint, a number of times other than
+  ///         that of waypoints, sizes that differ, values or times that are not finite,
+  ///         or times that do not strictly increase.
+  /// @setup
   WaypointTrajectory(std::vector<double> times, std::vector<Eigen::VectorXd> waypoints);
   void evaluate(double t, Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> xd,
                 Eigen::Ref<Eigen::VectorXd> xdd) override;
+  /// t_0 … t_K, s.
   const std::vector<double>& times() const { return times_; }
+  /// w_0 … w_K.
   const std::vector<Eigen::VectorXd>& waypoints() const { return waypoints_; }
 
  private:
