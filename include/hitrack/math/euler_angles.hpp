@@ -75,39 +75,72 @@ inline constexpr EulerSequence kAllEulerSequences[] = {
 /// i.e. about 0.01 rad = 0.57° of the second angle around its singular value).
 inline constexpr double kDefaultEulerSingularBand = 0.01;
 
-/// "XYZ", "ZYZ", ...
+/// "XYZ", "ZYZ", ... (a static string).
+/// @realtime
 const char* to_string(EulerSequence sequence);
-/// Parses "ZYZ", "zyz", ...; throws std::invalid_argument listing the twelve
-/// valid names if `name` is none of them.
+/// Parses "ZYZ", "zyz", ... (case-insensitive).
+/// @param name  the sequence's name.
+/// @throws std::invalid_argument listing the twelve valid names if `name` is
+///         none of them.
+/// @setup
 EulerSequence euler_sequence_from_string(const std::string& name);
 /// True for the six proper Euler sequences (first axis = third axis).
+/// @realtime
 bool is_proper_euler(EulerSequence sequence);
 /// The axis indices (0 = x, 1 = y, 2 = z) of the sequence, in order.
+/// @realtime
 Eigen::Vector3i euler_axes(EulerSequence sequence);
 
 /// An angle wrapped to (−π, π]. Non-finite input is returned unchanged.
+/// @param angle  rad.
+/// @realtime
 double wrap_angle(double angle);
 
 /// R(φ) = R_i(a) R_j(b) R_k(c).
+/// @param sequence  the chart.
+/// @param phi       (a, b, c), rad.
+/// @realtime
 Eigen::Matrix3d rotation_from_euler(EulerSequence sequence, const Eigen::Vector3d& phi);
 
 /// The principal-branch angles of a rotation matrix (see the header comment).
-/// `rotation` must be orthonormal with determinant +1 (not checked).
+/// @param sequence  the chart.
+/// @param rotation  a rotation matrix.
+/// @pre `rotation` is orthonormal with determinant +1 (not checked).
+/// @realtime
 Eigen::Vector3d euler_from_rotation(EulerSequence sequence, const Eigen::Matrix3d& rotation);
 
 /// The principal-branch representative of φ: euler_from_rotation(R(φ)).
+/// @param sequence  the chart.
+/// @param phi       (a, b, c), rad.
+/// @realtime
 Eigen::Vector3d euler_principal(EulerSequence sequence, const Eigen::Vector3d& phi);
 
 /// E(φ) with ω = E(φ) φ̇, ω in world coordinates.
+/// @param sequence  the chart.
+/// @param phi       (a, b, c), rad.
+/// @realtime
 Eigen::Matrix3d euler_rate_matrix(EulerSequence sequence, const Eigen::Vector3d& phi);
 /// Ė(φ, φ̇), the time derivative of E along φ(t).
+/// @param sequence  the chart.
+/// @param phi       (a, b, c), rad.
+/// @param phi_dot   φ̇, rad/s.
+/// @realtime
 Eigen::Matrix3d euler_rate_matrix_dot(EulerSequence sequence, const Eigen::Vector3d& phi,
                                       const Eigen::Vector3d& phi_dot);
 
 /// E(φ)⁻¹, regularised inside |σ(b)| < band (exact for band ≤ 0).
+/// @param sequence  the chart.
+/// @param phi       (a, b, c), rad.
+/// @param band      δ (≤ 0: exact, infinite at the singularity).
+/// @realtime
 Eigen::Matrix3d euler_rate_matrix_inverse(EulerSequence sequence, const Eigen::Vector3d& phi,
                                           double band = kDefaultEulerSingularBand);
 /// d/dt of euler_rate_matrix_inverse along φ(t) with rate φ̇ (same band).
+/// @param sequence  the chart.
+/// @param phi       (a, b, c), rad.
+/// @param phi_dot   φ̇, rad/s.
+/// @param band      δ (≤ 0: exact).
+/// @realtime
 Eigen::Matrix3d euler_rate_matrix_inverse_dot(EulerSequence sequence, const Eigen::Vector3d& phi,
                                               const Eigen::Vector3d& phi_dot,
                                               double band = kDefaultEulerSingularBand);
@@ -119,6 +152,12 @@ struct EulerRateInverse {
   Eigen::Matrix3d inverse, inverse_dot;
   Eigen::Vector3d phi_dot;
 };
+/// E(φ)⁻¹, φ̇ = E⁻¹ω and d(E⁻¹)/dt along that φ̇ (see EulerRateInverse).
+/// @param sequence  the chart.
+/// @param phi       (a, b, c), rad.
+/// @param omega     ω, world coordinates, rad/s.
+/// @param band      δ (≤ 0: exact).
+/// @realtime
 EulerRateInverse euler_rate_inverse_along(EulerSequence sequence, const Eigen::Vector3d& phi,
                                           const Eigen::Vector3d& omega,
                                           double band = kDefaultEulerSingularBand);
@@ -127,16 +166,30 @@ EulerRateInverse euler_rate_inverse_along(EulerSequence sequence, const Eigen::V
 /// angular velocity ω and acceleration ω̇:
 ///   φ̇ = E⁻¹ ω,   φ̈ = E⁻¹ (ω̇ − Ė(φ, φ̇) φ̇)
 /// (regularised inverse with `band`). For analytic chart references.
+/// @param sequence  the chart.
+/// @param phi       (a, b, c), rad.
+/// @param omega      ω, rad/s.
+/// @param omega_dot  ω̇, rad/s².
+/// @param phi_dot    output φ̇, rad/s.
+/// @param phi_ddot   output φ̈, rad/s².
+/// @param band       δ (≤ 0: exact).
+/// @realtime
 void euler_rates_from_angular(EulerSequence sequence, const Eigen::Vector3d& phi,
                               const Eigen::Vector3d& omega, const Eigen::Vector3d& omega_dot,
                               Eigen::Vector3d& phi_dot, Eigen::Vector3d& phi_ddot,
                               double band = kDefaultEulerSingularBand);
 
 /// σ(b): sin b (proper Euler) or cos b (Tait–Bryan); |det E(φ)| = |σ(b)|.
+/// @param sequence  the chart.
+/// @param phi       (a, b, c), rad.
+/// @realtime
 double euler_singularity_measure(EulerSequence sequence, const Eigen::Vector3d& phi);
 /// Angular distance (rad, in [0, π/2]) of the second angle b from the nearest
 /// singular value of the chart (a multiple of π for proper Euler sequences, an
 /// odd multiple of π/2 for Tait–Bryan ones). 0 at the singularity.
+/// @param sequence  the chart.
+/// @param phi       (a, b, c), rad.
+/// @realtime
 double euler_singularity_distance(EulerSequence sequence, const Eigen::Vector3d& phi);
 
 }  // namespace hitrack

@@ -17,13 +17,25 @@
 
 namespace hitrack {
 
-/// e_O for rotation matrices (orthonormal, det +1; not checked).
+/// e_O for rotation matrices.
+/// @param rotation          R, world ← frame.
+/// @param rotation_desired  R_d, world ← desired frame.
+/// @pre Both are orthonormal with determinant +1 (not checked).
+/// @realtime
 Eigen::Vector3d orientation_error(const Eigen::Matrix3d& rotation,
                                   const Eigen::Matrix3d& rotation_desired);
 /// e_O for unit quaternions (either sign of each).
+/// @param rotation          q of R.
+/// @param rotation_desired  q of R_d.
+/// @pre Both have unit norm (not checked).
+/// @realtime
 Eigen::Vector3d orientation_error(const Eigen::Quaterniond& rotation,
                                   const Eigen::Quaterniond& rotation_desired);
 /// θ ∈ [0, π], the angle of R R_dᵀ (= 2 asin |e_O|, computed without the asin).
+/// @param rotation          R.
+/// @param rotation_desired  R_d.
+/// @pre Both are rotation matrices (not checked).
+/// @realtime
 double orientation_error_angle(const Eigen::Matrix3d& rotation,
                                const Eigen::Matrix3d& rotation_desired);
 

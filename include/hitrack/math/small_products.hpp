@@ -6,7 +6,9 @@
 // than the arithmetic, and a step runs about a hundred such products. Below
 // `kLazyProductLimit` these helpers use Eigen's coefficient-based lazy
 // product instead (no temporaries, no blocking); larger products still go to
-// GEMM. Both paths are allocation-free when `dst` does not alias the operands.
+// GEMM. Both paths are allocation-free when `dst` does not alias the operands
+// (GEMM keeps its blocks on the stack below EIGEN_STACK_ALLOCATION_LIMIT, 128 KB:
+// far above the sizes of a step).
 
 #include <Eigen/Core>
 
@@ -14,12 +16,19 @@ namespace hitrack {
 
 inline constexpr Eigen::Index kLazyProductLimit = 48;
 
+/// True if a b is small enough for the lazy product (rows + cols + depth below
+/// kLazyProductLimit).
+/// @realtime
 template <typename A, typename B>
 inline bool use_lazy_product(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
   return a.rows() + a.cols() + b.cols() < kLazyProductLimit;
 }
 
 /// dst = a b
+/// @param dst  output, a.rows() × b.cols(), not aliasing a or b.
+/// @param a    left factor.
+/// @param b    right factor.
+/// @realtime
 template <typename D, typename A, typename B>
 inline void set_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
   if (use_lazy_product(a, b))
@@ -29,6 +38,10 @@ inline void set_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::Mat
 }
 
 /// dst += a b
+/// @param dst  accumulated, a.rows() × b.cols(), not aliasing a or b.
+/// @param a    left factor.
+/// @param b    right factor.
+/// @realtime
 template <typename D, typename A, typename B>
 inline void add_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
   if (use_lazy_product(a, b))
@@ -38,6 +51,10 @@ inline void add_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::Mat
 }
 
 /// dst −= a b
+/// @param dst  accumulated, a.rows() × b.cols(), not aliasing a or b.
+/// @param a    left factor.
+/// @param b    right factor.
+/// @realtime
 template <typename D, typename A, typename B>
 inline void subtract_product(D&& dst, const Eigen::MatrixBase<A>& a,
                              const Eigen::MatrixBase<B>& b) {

@@ -44,24 +44,40 @@
 
 namespace hitrack {
 
+/// K⁺, Π = K K⁺ and their derivatives for a k×k Gram matrix (see the header
+/// comment). The accessors are real-time safe.
 class TruncatedGramPinv {
  public:
   /// Largest k solved by the fixed-capacity eigensolver.
   static constexpr int kSmallCapacity = 8;
 
+  /// @param dim  k (≥ 1), e.g. the rows m_i of a task.
+  /// @throws std::invalid_argument for dim < 1.
+  /// @setup
   explicit TruncatedGramPinv(int dim);
+  /// k.
   int dim() const { return dim_; }
 
-  /// Eigen-decomposes K (dim×dim, symmetric; only its lower triangle is read
-  /// for dim ≤ 8). Retains nothing until truncate().
+  /// Eigen-decomposes K. Retains nothing until truncate().
+  /// @param K  k×k, symmetric positive semi-definite; only its lower triangle is
+  ///           read for k ≤ 8. Not finite: NaN eigenvalues, rank 0.
+  /// @realtime
   void decompose(const Eigen::Ref<const Eigen::MatrixXd>& K);
-  /// The same from a factor A (dim×d, K = A Aᵀ, 1 ≤ d ≤ min(dim, 8)) by the d×d
-  /// eigenproblem of AᵀA; the eigenvalues beyond d are exactly zero.
+  /// The same from a factor A (K = A Aᵀ) by the d×d eigenproblem of AᵀA; the
+  /// eigenvalues beyond d are exactly zero.
+  /// @param A  k×d, 1 ≤ d ≤ min(k, 8).
+  /// @pre 1 ≤ d ≤ min(k, 8) and A has k rows (checked by HITRACK_ASSERT only).
+  /// @realtime
   void decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>& A);
   /// Eigenvalues only (the same eigenvalues() as decompose()), for a K known to
   /// have none above the cut (e.g. tr K below it): rank 0 after truncate().
+  /// @param K  k×k, symmetric.
+  /// @realtime
   void decompose_eigenvalues(const Eigen::Ref<const Eigen::MatrixXd>& K);
-  /// Retains the eigenvalues > cut; returns the rank |𝓡|.
+  /// Retains the eigenvalues > cut.
+  /// @param cut  the threshold on eigenvalues (ε² for singular values ε).
+  /// @return the rank |𝓡|.
+  /// @realtime
   int truncate(double cut);
 
   /// Eigenvalues of the last decompose(), descending.
@@ -73,12 +89,21 @@ class TruncatedGramPinv {
     return U_.leftCols(rank_);
   }
 
-  /// K⁺ and Π = K K⁺ (both dim×dim, symmetric).
+  /// K⁺ (k×k, symmetric) after truncate().
+  /// @param out  output, k×k.
+  /// @realtime
   void pinv(Eigen::Ref<Eigen::MatrixXd> out);
+  /// Π = K K⁺ (k×k, symmetric) after truncate().
+  /// @param out  output, k×k.
+  /// @realtime
   void projector(Eigen::Ref<Eigen::MatrixXd> out) const;
-  /// d(K⁺) and Π̇ for K̇ (dim×dim, symmetric) at the retained rank.
-  void derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdot, Eigen::Ref<Eigen::MatrixXd> pinv_dot,
-                   Eigen::Ref<Eigen::MatrixXd> projector_dot);
+  /// d(K⁺) and Π̇ for K̇ at the retained rank, after truncate().
+  /// @param Kdot           K̇, k×k, symmetric.
+  /// @param pinv_dot       output d(K⁺), k×k.
+  /// @param projector_dot  output Π̇, k×k.
+  /// @realtime
+  void derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdot,
+                   Eigen::Ref<Eigen::MatrixXd> pinv_dot, Eigen::Ref<Eigen::MatrixXd> projector_dot);
 
  private:
   using SmallMatrix =

@@ -22,11 +22,19 @@
 
 namespace hitrack {
 
+/// B⁺_ε and d(B⁺_ε) of an m×n matrix by a full SVD (see the header comment).
+/// The accessors are real-time safe.
 class TruncatedPinv {
  public:
+  /// @param rows  rows of B (≥ 1).
+  /// @param cols  columns of B (≥ 1).
+  /// @throws std::invalid_argument for rows or cols < 1.
+  /// @setup
   TruncatedPinv(int rows, int cols);
 
+  /// Rows of B.
   int rows() const { return rows_; }
+  /// Columns of B.
   int cols() const { return cols_; }
 
   /// Decomposes B (rows×cols) and writes B⁺_ε (cols×rows). Returns the retained
@@ -34,10 +42,20 @@ class TruncatedPinv {
   /// max(rows, cols)·u·max(σ₁, scale) are discarded too, so ε = 0 means "no
   /// truncation beyond the numerical rank"; `scale` is the size of the matrix B
   /// was projected from (B = A·P can be pure round-off when P ≈ 0).
+  /// @param B        the matrix, rows×cols.
+  /// @param epsilon  ε ≥ 0.
+  /// @param pinv     output B⁺_ε, cols×rows.
+  /// @param scale    a size of the matrix B came from, ≥ 0 (0: none).
+  /// @pre The sizes are those of the constructor.
+  /// @realtime
   int compute(const Eigen::Ref<const Eigen::MatrixXd>& B, double epsilon,
               Eigen::Ref<Eigen::MatrixXd> pinv, double scale = 0.0);
 
-  /// d(B⁺_ε) for the last compute(), given Ḃ (rows×cols); writes cols×rows.
+  /// d(B⁺_ε) for the last compute(), at its retained rank.
+  /// @param Bdot  Ḃ, rows×cols.
+  /// @param out   output d(B⁺_ε), cols×rows.
+  /// @pre compute() has run; the sizes are those of the constructor.
+  /// @realtime
   void derivative(const Eigen::Ref<const Eigen::MatrixXd>& Bdot, Eigen::Ref<Eigen::MatrixXd> out);
 
   /// Retained rank of the last compute().
