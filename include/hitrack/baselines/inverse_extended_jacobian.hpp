@@ -17,18 +17,36 @@
 
 namespace hitrack {
 
+/// The decomposition of [13]: J̄⁺ := J̄⁻¹, Π = E (see the header comment).
 class InverseExtendedJacobian final : public TaskSpaceDecomposition {
  public:
-  /// Throws std::invalid_argument unless the total task dimension equals dof.
+  /// @param dof                 n (≥ 1).
+  /// @param layout              the stack's task dimensions; m = Σ m_i must be n.
+  /// @param singular_tolerance  reciprocal condition number (1-norm) of J̄ below
+  ///                            which compute() reports it singular, ≥ 0.
+  /// @throws std::invalid_argument unless the total task dimension equals dof,
+  ///         for dof < 1 or a negative (or NaN) tolerance.
+  /// @setup
   InverseExtendedJacobian(int dof, StackLayout layout, double singular_tolerance = 1e-6);
 
+  /// Decomposes the stack with J̄ inverted.
+  /// @param M     joint-space inertia, n×n, symmetric positive definite.
+  /// @param Mdot  Ṁ = C + Cᵀ, n×n.
+  /// @param J     stacked task Jacobians, n×n (m = n).
+  /// @param Jdot  their time derivatives, n×n.
+  /// @return false (J̄⁺ zero) where the reciprocal condition number of J̄ is
+  ///         below the tolerance, or the Cholesky factorisation of M fails.
+  /// @pre The sizes are n×n.
+  /// @realtime
   bool compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
                const Eigen::Ref<const Eigen::MatrixXd>& Mdot,
                const Eigen::Ref<const Eigen::MatrixXd>& J,
                const Eigen::Ref<const Eigen::MatrixXd>& Jdot) override;
 
   /// Reciprocal condition number of J̄ in the 1-norm at the last compute().
+  /// @realtime
   double rcond() const { return rcond_; }
+  /// The tolerance given to the constructor.
   double singular_tolerance() const { return singular_tolerance_; }
 
  private:

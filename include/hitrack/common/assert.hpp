@@ -15,21 +15,26 @@
 // invariant that does not hold leaves nothing sound to continue from).
 
 namespace hitrack::detail {
-/// Prints "hitrack: internal check failed: <condition> at <file>:<line>" and aborts.
+/// Prints "hitrack: internal check failed: CONDITION at FILE:LINE" on stderr
+/// and aborts (std::abort()); stdio only, so it also works under an allocation
+/// guard.
+/// @param condition  the failed condition's text.
+/// @param file       the source file.
+/// @param line       the source line.
 [[noreturn]] void check_failed(const char* condition, const char* file, int line) noexcept;
 }  // namespace hitrack::detail
 
-#define HITRACK_DEMAND(condition)                                          \
-  do {                                                                     \
+#define HITRACK_DEMAND(condition)                                                      \
+  do {                                                                                 \
     if (!(condition)) ::hitrack::detail::check_failed(#condition, __FILE__, __LINE__); \
   } while (false)
 
 #ifdef NDEBUG
 // Not evaluated, but still compiled, so that the condition cannot rot.
-#define HITRACK_ASSERT(condition)     \
-  do {                                \
-    if (false && (condition)) {       \
-    }                                 \
+#define HITRACK_ASSERT(condition) \
+  do {                            \
+    if (false && (condition)) {   \
+    }                             \
   } while (false)
 #else
 #define HITRACK_ASSERT(condition) HITRACK_DEMAND(condition)

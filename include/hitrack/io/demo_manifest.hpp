@@ -22,8 +22,11 @@ struct DemoEntry {
   std::optional<bool> expect_completed;
 };
 
-/// Throws ScenarioError (key path e.g. "runs[2].file") for a malformed
-/// manifest, a missing scenario file or a repeated name.
+/// Reads scenarios/demo.yaml (or another manifest of that form).
+/// @param path  the manifest; scenario files are relative to its folder.
+/// @throws ScenarioError (key path e.g. "runs[2].file") for an unreadable or
+///         malformed manifest, a missing scenario file or a repeated name.
+/// @setup
 std::vector<DemoEntry> load_demo_manifest(const std::string& path);
 
 }  // namespace hitrack

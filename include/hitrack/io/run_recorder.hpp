@@ -24,19 +24,33 @@ namespace hitrack {
 class RunRecorder {
  public:
   /// Creates DIR/log.csv (DIR must exist) and writes its header. Every
-  /// `log_every`-th step is written, and always the last one. Throws
-  /// std::runtime_error if the file cannot be written.
+  /// `log_every`-th step is written, and always the last one.
+  /// @param directory  an existing folder.
+  /// @param scenario   the scenario of the run (its stack and metrics).
+  /// @param log_every  ≥ 1 (smaller values count as 1).
+  /// @throws std::runtime_error if the file cannot be written.
+  /// @setup
   RunRecorder(const std::filesystem::path& directory, const Scenario& scenario, int log_every = 1);
   ~RunRecorder();
   RunRecorder(const RunRecorder&) = delete;
   RunRecorder& operator=(const RunRecorder&) = delete;
 
+  /// Formats the step's row; writes it if it is a `log_every`-th step.
+  /// @param t           time, s.
+  /// @param q, qd       the state, size n each.
+  /// @param controller  the controller after its step.
+  /// @setup Formats text (allocates).
   void record(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
               const TrackingController& controller);
   /// A StepObserver that calls record() (the recorder must outlive the run).
+  /// @setup
   StepObserver observer();
 
   /// Writes a skipped last step, closes the log and writes DIR/summary.json.
+  /// @param scenario  the scenario of the run.
+  /// @param outcome   the run's outcome.
+  /// @throws std::runtime_error if log.csv or summary.json cannot be written.
+  /// @setup
   void finish(const Scenario& scenario, const RunOutcome& outcome);
 
   const std::vector<std::string>& columns() const { return columns_; }
@@ -48,9 +62,8 @@ class RunRecorder {
   std::filesystem::path directory_;
   std::FILE* log_ = nullptr;
   std::vector<std::string> columns_;
-  std::vector<bool> gated_;
-  const MetricsSpec* metrics_ = nullptr;  // the scenario's, if it has a `metrics` section  // per
-                                          // task: it has a `taskI.gate` column
+  std::vector<bool> gated_;               // per task: it has a `taskI.gate` column
+  const MetricsSpec* metrics_ = nullptr;  // the scenario's, if it has a `metrics` section
   int log_every_;
   long steps_seen_ = 0, rows_written_ = 0;
   std::string pending_;  // the formatted row of the last step
@@ -58,6 +71,9 @@ class RunRecorder {
 };
 
 /// summary.json's text for a finished run.
+/// @param scenario  the scenario of the run.
+/// @param outcome   the run's outcome.
+/// @setup
 std::string summary_json(const Scenario& scenario, const RunOutcome& outcome);
 
 }  // namespace hitrack

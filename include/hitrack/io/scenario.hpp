@@ -33,6 +33,9 @@ namespace hitrack {
 /// A scenario that cannot be loaded. what() = "<file>: <key path>: <message>".
 class ScenarioError : public std::runtime_error {
  public:
+  /// @param file      the scenario (or manifest) file.
+  /// @param key_path  where in it, e.g. "stack[1].reference"; empty for the whole.
+  /// @param message   what was expected versus given.
   ScenarioError(std::string file, std::string key_path, std::string message);
   const std::string& file() const { return file_; }
   /// e.g. "stack[1].reference.waypoints[2]"; empty for the whole document.
@@ -45,6 +48,8 @@ class ScenarioError : public std::runtime_error {
 };
 
 enum class PlantKind { Model /* ModelPlant: the controller's model */, Mujoco };
+/// "model" or "mujoco" (a static string).
+/// @realtime
 const char* to_string(PlantKind plant);
 
 /// What the robot model was built from (kept for summaries and plots).
@@ -119,26 +124,42 @@ struct Scenario {
 };
 
 /// The controller names make_controller() accepts.
+/// @setup
 const std::vector<std::string>& controller_names();
 
-/// Loads and validates a scenario file. Relative paths inside it (URDF files)
-/// are resolved against the file's directory. Throws ScenarioError.
+/// Loads and validates a scenario file, and builds its controller and plant
+/// once as a trial. Relative paths inside it (URDF files) are resolved against
+/// the file's directory.
+/// @param path  the YAML file.
+/// @throws ScenarioError for an unreadable file and every problem of its
+///         content (naming the key path).
+/// @setup
 Scenario load_scenario(const std::string& path);
 
-/// The same from YAML text; `source_name` is used in messages and as the
-/// default scenario name, `base_directory` to resolve relative paths.
+/// The same from YAML text.
+/// @param yaml_text       the scenario.
+/// @param source_name     used in messages and as the default scenario name.
+/// @param base_directory  resolves relative paths.
+/// @throws ScenarioError for malformed YAML and every problem of the content.
+/// @setup
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source_name = "<string>",
                         const std::string& base_directory = ".");
 
 /// A fresh controller for the scenario, on a clone of its model and tasks
 /// (references are shared: controllers of one Scenario run in one thread).
-/// `controller_override` replaces the scenario's controller name if non-empty.
-/// Throws ScenarioError (key path "controller") if it cannot be built, e.g. the
-/// [13] baseline for a stack with m ≠ n.
+/// @param scenario             a loaded scenario.
+/// @param controller_override  replaces the scenario's controller name if non-empty.
+/// @throws ScenarioError (key path "controller") for an unknown name or a
+///         controller that cannot be built, e.g. the [13] baseline for a stack
+///         with m ≠ n.
+/// @setup
 std::unique_ptr<TrackingController> make_controller(const Scenario& scenario,
                                                     const std::string& controller_override = "");
 
-/// A plant reset to (q0, q̇0). Throws ScenarioError if it cannot be built.
+/// A plant reset to (q0, q̇0).
+/// @param scenario  a loaded scenario (for a MuJoCo plant: its URDF is read again).
+/// @throws ScenarioError (key path "simulation.plant") if it cannot be built.
+/// @setup
 std::unique_ptr<Plant> make_plant(const Scenario& scenario);
 
 }  // namespace hitrack

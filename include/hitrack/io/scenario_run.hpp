@@ -36,8 +36,13 @@ struct TaskStatistics {
 /// Accumulates TaskStatistics from the controller's diagnostics, step by step.
 class TaskStatisticsTracker {
  public:
-  /// `threshold` is the ε the decomposition truncates at (0 for the [13] baseline).
+  /// @param controller  the controller whose stack is tracked.
+  /// @param threshold   the ε the decomposition truncates at (0 for the [13] baseline).
+  /// @setup
   TaskStatisticsTracker(const TrackingController& controller, double threshold);
+  /// Adds the controller's last step.
+  /// @param controller  the controller given to the constructor.
+  /// @realtime
   void observe(const TrackingController& controller);
   const std::vector<TaskStatistics>& statistics() const { return stats_; }
 
@@ -84,7 +89,15 @@ struct RunMetrics {
 /// Accumulates RunMetrics step by step (setup allocates; observe() does not).
 class RunMetricsTracker {
  public:
+  /// @param scenario    the scenario (kept by reference: it must outlive the tracker).
+  /// @param controller  the controller of the run.
+  /// @setup
   RunMetricsTracker(const Scenario& scenario, const TrackingController& controller);
+  /// Adds the step at t.
+  /// @param t           time, s.
+  /// @param q           the state the step was computed from, size n.
+  /// @param controller  the controller, after its step at (t, q).
+  /// @realtime
   void observe(double t, const Eigen::VectorXd& q, const TrackingController& controller);
   const RunMetrics& metrics() const { return metrics_; }
 
@@ -124,10 +137,15 @@ struct RunOutcome {
 
 /// The truncation threshold a controller's decomposition uses (ε for the
 /// proposed hierarchy, 0 for the [13] baseline).
+/// @realtime
 double decomposition_threshold(const TrackingController& controller);
 
-/// Runs the scenario. Throws ScenarioError if the controller or plant cannot
-/// be built (e.g. an override of the controller that does not fit the stack).
+/// Runs the scenario on a fresh controller and plant.
+/// @param scenario  a loaded scenario.
+/// @param options   controller override, observer, progress callback.
+/// @throws ScenarioError if the controller or plant cannot be built (e.g. an
+///         override of the controller that does not fit the stack).
+/// @setup
 RunOutcome run_scenario(const Scenario& scenario, const RunOptions& options = {});
 
 }  // namespace hitrack
