@@ -187,8 +187,9 @@ TEST(Fig6LikeStack, GatedChartsDropOutAndTheErrorsConverge) {
     EXPECT_EQ(ranks[5], 1) << "t = " << t;
     EXPECT_EQ(ranks[6], 1) << "t = " << t;
     // and its error is zero
-    if (s.beta_zyz->coefficient() == 0.0)
+    if (s.beta_zyz->coefficient() == 0.0) {
       EXPECT_EQ(s.controller->diagnostics().error.head<3>().norm(), 0.0);
+    }
     EXPECT_EQ(s.controller->diagnostics().total_rank, 7) << "t = " << t;
 
     // Fig. 7's error norms, from the actual and the desired tool pose

@@ -93,7 +93,9 @@ TEST_P(ClosedLoop, WithZeroInitialSlidingVariableTheDeviationIsFirstOrderInDt) {
     double ms = 0.0, me = 0.0;
     auto res =
         simulate(*s.controller, plant, st, [&](double t, const auto&, const auto&, const auto& c) {
-          if (t == 0.0) EXPECT_LT(c.diagnostics().s.norm(), 1e-12);
+          if (t == 0.0) {
+            EXPECT_LT(c.diagnostics().s.norm(), 1e-12);
+          }
           ms = std::max(ms, c.diagnostics().s.norm());
           me = std::max(me, c.diagnostics().error.head(2).norm());
         });

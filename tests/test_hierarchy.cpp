@@ -187,7 +187,9 @@ TEST(Hierarchy, Propositions4And6WithoutTruncation) {
     }
     Eigen::MatrixXd T, T_dot;
     form_transformation(s.layout, e.J, e.Jdot, d, T, T_dot);
-    if (d.total_rank == n) EXPECT_LT(max_abs(e.J - T * d.jbar), 1e-8) << "J = T J̄";
+    if (d.total_rank == n) {
+      EXPECT_LT(max_abs(e.J - T * d.jbar), 1e-8) << "J = T J̄";
+    }
   }
   EXPECT_GT(checked, 75);
 }

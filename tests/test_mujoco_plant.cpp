@@ -146,6 +146,25 @@ TEST(MujocoPlant, AnUnstableStepGivesANonFiniteStateNotAReset) {
   EXPECT_TRUE(plant.q().allFinite());
 }
 
+// A τ of another size is refused, the state untouched: before the check the
+// model plant read past the end of it and MuJoCo's plant indexed it out of
+// bounds in a Release build.
+TEST(MujocoPlant, BothPlantsRefuseATorqueOfTheWrongSize) {
+  KdlModel model(robot_path("planar2r"), "base", "ee");
+  ModelPlant model_plant(model, Integrator::RK4);
+  MujocoPlant mujoco_plant(robot_path("planar2r"), model.joint_names(), Integrator::RK4, 1e-3);
+  for (Plant* plant : std::initializer_list<Plant*>{&model_plant, &mujoco_plant}) {
+    SCOPED_TRACE(plant->name());
+    plant->reset(Eigen::Vector2d(0.2, 0.4), Eigen::Vector2d(0.1, 0.0));
+    EXPECT_FALSE(plant->step(Eigen::Vector3d(1, 2, 3), 1e-3));
+    EXPECT_FALSE(plant->step(Eigen::VectorXd::Ones(1), 1e-3));
+    EXPECT_EQ(plant->q(), Eigen::Vector2d(0.2, 0.4));
+    EXPECT_EQ(plant->qd(), Eigen::Vector2d(0.1, 0.0));
+    EXPECT_TRUE(plant->step(Eigen::Vector2d(1, 2), 1e-3));
+    EXPECT_NE(plant->qd(), Eigen::Vector2d(0.1, 0.0));
+  }
+}
+
 TEST(MujocoPlant, BadInputNamesWhatIsWrong) {
   expect_message<std::invalid_argument>(
       [] {

@@ -191,24 +191,36 @@ StepStatus TrackingController::step(double t, const Eigen::Ref<const Eigen::Vect
   return finish(d.total_rank < n ? StepStatus::degraded : StepStatus::ok);
 }
 
+namespace {
+
+// The two factories differ only in the decomposition and its one parameter.
+template <class Decomposition>
+std::unique_ptr<TrackingController> make_tracker(const char* factory, const char* name,
+                                                 std::shared_ptr<RobotModel> model,
+                                                 std::vector<StackEntry> stack, ControlLaw law,
+                                                 double parameter) {
+  if (!model) throw std::invalid_argument(std::string(factory) + ": no robot model");
+  auto dec =
+      std::make_unique<Decomposition>(model->dof(), StackLayout(dims_of(stack)), parameter);
+  return std::make_unique<TrackingController>(name, std::move(model), std::move(stack),
+                                              std::move(dec), law);
+}
+
+}  // namespace
+
 std::unique_ptr<TrackingController> make_hierarchical_tracker(std::shared_ptr<RobotModel> model,
                                                               std::vector<StackEntry> stack,
                                                               const ControllerSettings& settings) {
-  if (!model) throw std::invalid_argument("make_hierarchical_tracker: no robot model");
-  auto dec = std::make_unique<Hierarchy>(model->dof(), StackLayout(dims_of(stack)),
-                                         settings.svd_threshold);
-  return std::make_unique<TrackingController>("hierarchical", std::move(model), std::move(stack),
-                                              std::move(dec), settings.law);
+  return make_tracker<Hierarchy>("make_hierarchical_tracker", "hierarchical", std::move(model),
+                                 std::move(stack), settings.law, settings.svd_threshold);
 }
 
 std::unique_ptr<TrackingController> make_inverse_tracker(std::shared_ptr<RobotModel> model,
                                                          std::vector<StackEntry> stack,
                                                          const ControllerSettings& settings) {
-  if (!model) throw std::invalid_argument("make_inverse_tracker: no robot model");
-  auto dec = std::make_unique<InverseExtendedJacobian>(model->dof(), StackLayout(dims_of(stack)),
-                                                       settings.singular_tolerance);
-  return std::make_unique<TrackingController>("dietrich_ott", std::move(model), std::move(stack),
-                                              std::move(dec), settings.law);
+  return make_tracker<InverseExtendedJacobian>("make_inverse_tracker", "dietrich_ott",
+                                               std::move(model), std::move(stack), settings.law,
+                                               settings.singular_tolerance);
 }
 
 std::unique_ptr<TrackingController> make_controller(const std::string& name,

@@ -157,23 +157,20 @@ double YamlValue::positive_number() const {
   return v;
 }
 
-int YamlValue::integer() const {
-  if (!node_.IsScalar()) fail("expected an integer, got " + describe());
-  try {
-    return node_.as<int>();
-  } catch (const YAML::Exception&) {
-    fail("expected an integer, got " + describe());
+template <class T>
+T YamlValue::scalar_as(const char* expected) const {
+  if (node_.IsScalar()) {
+    try {
+      return node_.as<T>();
+    } catch (const YAML::Exception&) {
+    }
   }
+  fail(std::string("expected ") + expected + ", got " + describe());
 }
 
-bool YamlValue::boolean() const {
-  if (!node_.IsScalar()) fail("expected true or false, got " + describe());
-  try {
-    return node_.as<bool>();
-  } catch (const YAML::Exception&) {
-    fail("expected true or false, got " + describe());
-  }
-}
+int YamlValue::integer() const { return scalar_as<int>("an integer"); }
+
+bool YamlValue::boolean() const { return scalar_as<bool>("true or false"); }
 
 std::string YamlValue::text() const {
   if (!node_.IsScalar()) fail("expected a text value, got " + describe());

@@ -71,6 +71,9 @@ class YamlValue {
  private:
   YamlValue child(YAML::Node node, const std::string& key) const;
   double parse_number(bool allow_infinity, const std::string& what) const;
+  // the scalar as T (yaml-cpp's conversion), or fail("expected <expected>, ...")
+  template <class T>
+  T scalar_as(const char* expected) const;
 
   YAML::Node node_;
   std::string path_;

@@ -44,16 +44,14 @@ void ModelPlant::acceleration(const Eigen::Ref<const Eigen::VectorXd>& q,
   qdd = llt_.solve(rhs_);
 }
 
-void ModelPlant::step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) {
-  if (tau.size() != dof())
-    throw std::invalid_argument("ModelPlant::step: expected tau of size " + std::to_string(dof()) +
-                                ", got " + std::to_string(tau.size()));
+bool ModelPlant::step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) {
+  if (tau.size() != dof()) return false;
   if (integrator_ == Integrator::Euler) {
     // explicit (forward) Euler, footnote 7
     acceleration(q_, qd_, tau, k_v_[0]);
     q_ += dt * qd_;
     qd_ += dt * k_v_[0];
-    return;
+    return true;
   }
   // classical RK4 on (q, q̇) with τ held over the step
   static constexpr double c[4] = {0.0, 0.5, 0.5, 1.0};
@@ -70,6 +68,7 @@ void ModelPlant::step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) {
   }
   q_ += dt / 6.0 * (k_q_[0] + 2.0 * k_q_[1] + 2.0 * k_q_[2] + k_q_[3]);
   qd_ += dt / 6.0 * (k_v_[0] + 2.0 * k_v_[1] + 2.0 * k_v_[2] + k_v_[3]);
+  return true;
 }
 
 }  // namespace hitrack

@@ -63,17 +63,19 @@ void MujocoPlant::reset(const Eigen::Ref<const Eigen::VectorXd>& q,
   read_state();
 }
 
-void MujocoPlant::step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) {
+bool MujocoPlant::step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) {
+  if (tau.size() != dof()) return false;
   Impl& w = *impl_;
   mjModel* m = w.loaded.model.get();
   mjData* d = w.data.get();
-  if (w.failed) return;
+  if (w.failed) return true;  // the state stays NaN until reset()
   m->opt.timestep = dt;
   for (int i = 0; i < dof(); ++i) d->qfrc_applied[w.joints[i].dof] = tau(i);
   const int before = w.warnings();
   mj_step(m, d);
   if (w.warnings() != before) w.failed = true;
   read_state();
+  return true;
 }
 
 void MujocoPlant::read_state() {

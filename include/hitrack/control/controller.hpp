@@ -37,7 +37,7 @@ namespace hitrack {
 enum class StepStatus {
   ok,                 // every step quantity finite, rank(J̄) = n
   degraded,           // finite, but rank(J̄) < n: some DoF are not controlled (Assumption 2)
-  singular,           // the decomposition does not exist here ([13] at a singularity)
+  singular,           // no decomposition here: [13] at a singularity, or M not positive definite
   non_finite_input,   // q, q̇ or a reference is not finite
   non_finite_output,  // τ would not be finite
   invalid_input,      // q, q̇ or τ not of size n: nothing computed, τ not written

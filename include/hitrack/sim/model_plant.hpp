@@ -29,10 +29,9 @@ class ModelPlant final : public Plant {
   /// One Euler step or four RK4 stages of q̈ = M⁻¹(τ − C q̇ − g), τ held.
   /// @param tau  joint torques, size n.
   /// @param dt   the step, s (> 0).
-  /// @throws std::invalid_argument for a τ of the wrong size, checked before
-  ///         anything is computed; otherwise it allocates nothing and does not
-  ///         throw.
-  void step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) override;
+  /// @return false, with nothing computed, for a τ not of size n.
+  /// @realtime
+  bool step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) override;
   const Eigen::VectorXd& q() const override { return q_; }
   const Eigen::VectorXd& qd() const override { return qd_; }
   /// Joint accelerations q̈ = M⁻¹(τ − C q̇ − g) at (q, q̇) under τ. Updates the

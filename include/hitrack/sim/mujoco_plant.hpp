@@ -66,9 +66,10 @@ class MujocoPlant final : public Plant {
   /// until reset().
   /// @param tau  generalized forces, size n (Nm or N).
   /// @param dt   the step, s (> 0); becomes MuJoCo's time step.
-  /// @pre tau.size() == dof() (not checked); dt > 0.
+  /// @return false, with nothing computed, for a τ not of size n.
+  /// @pre dt > 0.
   /// @realtime (MuJoCo works in the arena of its preallocated data.)
-  void step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) override;
+  bool step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) override;
   const Eigen::VectorXd& q() const override { return q_; }
   const Eigen::VectorXd& qd() const override { return qd_; }
 

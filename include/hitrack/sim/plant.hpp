@@ -30,9 +30,9 @@ class Plant {
   /// Advances by dt under constant τ (zero-order hold).
   /// @param tau  joint torques (Nm, or N for a prismatic joint), size n.
   /// @param dt   the sampling period, s (> 0).
-  /// @note Whether it is real-time safe, and what it does with a τ of the wrong
-  ///       size, is the implementation's (ModelPlant::step(), MujocoPlant::step()).
-  virtual void step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) = 0;
+  /// @return false, with the state unchanged, for a τ not of size n; true otherwise.
+  /// @realtime (both implementations)
+  virtual bool step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) = 0;
   /// Joint positions, size n.
   virtual const Eigen::VectorXd& q() const = 0;
   /// Joint velocities, size n.
