@@ -1,12 +1,9 @@
 #include "hitrack/io/demo_manifest.hpp"
 
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 
+#include "hitrack/common/text_file.hpp"
 #include "hitrack/io/scenario.hpp"
 #include "yaml_value.hpp"
 
@@ -15,14 +12,15 @@ namespace hitrack {
 namespace fs = std::filesystem;
 
 std::vector<DemoEntry> load_demo_manifest(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw ScenarioError(path, "", std::string("cannot read the file: ") + std::strerror(errno));
-  std::stringstream text;
-  text << in.rdbuf();
+  std::string text;
+  try {
+    text = read_text_file(path);
+  } catch (const TextFileError& e) {
+    throw ScenarioError(path, "", "cannot read the file: " + e.reason());
+  }
   YAML::Node root;
   try {
-    root = YAML::Load(text.str());
+    root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw ScenarioError(path, "",
                         "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);

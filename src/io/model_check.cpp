@@ -13,6 +13,7 @@
 #include <urdf_parser/urdf_parser.h>
 #include <nlohmann/json.hpp>
 
+#include "hitrack/common/join_names.hpp"
 #include "hitrack/model/kdl_model.hpp"
 #include "hitrack/model/native_model.hpp"
 #include "hitrack/sim/mujoco_model.hpp"
@@ -33,12 +34,6 @@ std::string vector_text(const Eigen::VectorXd& v) {
   std::string s = "[";
   for (int i = 0; i < v.size(); ++i) s += (i ? ", " : "") + fmt("%.6f", v(i));
   return s + "]";
-}
-
-std::string join(const std::vector<std::string>& names, const std::string& sep = ", ") {
-  std::string out;
-  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? sep : "") + names[i];
-  return out;
 }
 
 double rel(double diff, double a, double b, double floor) { return diff / std::max({a, b, floor}); }
@@ -302,7 +297,7 @@ ModelCheckReport check_model(const ModelCheckOptions& o) {
     if (!report.inertia_differences.empty() && !report.urdf_compiler_attributes.empty() &&
         !small_full_only)
       report.explanations.push_back(
-          "the URDF's own <mujoco><compiler> sets " + join(report.urdf_compiler_attributes) +
+          "the URDF's own <mujoco><compiler> sets " + join_names(report.urdf_compiler_attributes) +
           "; MuJoCo applies these, and some (balanceinertia, inertiafromgeom, settotalmass, "
           "boundmass, boundinertia) change masses and inertias");
     const QuantityCheck& M = report.quantity("M");
@@ -339,7 +334,7 @@ ModelCheckReport check_model(const ModelCheckOptions& o) {
 std::string format_text(const ModelCheckReport& r) {
   std::ostringstream s;
   s << "model-check " << r.urdf << ": chain '" << r.base << "' -> '" << r.tip << "', "
-    << r.joints.size() << " joints (" << join(r.joints) << ")\n";
+    << r.joints.size() << " joints (" << join_names(r.joints) << ")\n";
   s << "URDF/KDL model vs MuJoCo's reading of the same URDF, on " << r.samples
     << " random states inside the joint limits (seed " << r.seed << ", |qd| <= " << r.velocity_range
     << ")\n";
@@ -371,7 +366,7 @@ std::string format_text(const ModelCheckReport& r) {
       if (!q.passed) failed.push_back(q.description);
       if (q.passed && !q.native_passed) failed.push_back(q.description + " (native backend)");
     }
-    s << "FAIL: " << join(failed, "; ") << " above the tolerance " << g3(r.tolerance) << "\n";
+    s << "FAIL: " << join_names(failed, "; ") << " above the tolerance " << g3(r.tolerance) << "\n";
     s << "what disagrees:\n";
     for (const std::string& e : r.explanations) s << "  - " << e << "\n";
   }

@@ -1,16 +1,13 @@
 #include "hitrack/io/scenario.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include <Eigen/Cholesky>
 
+#include "hitrack/common/text_file.hpp"
 #include "hitrack/model/kdl_model.hpp"
 #include "hitrack/model/native_model.hpp"
 #include "hitrack/reference/mapped_joint_trajectory.hpp"
@@ -732,13 +729,14 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
 }
 
 Scenario load_scenario(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw ScenarioError(path, "", std::string("cannot read the file: ") + std::strerror(errno));
-  std::stringstream text;
-  text << in.rdbuf();
+  std::string text;
+  try {
+    text = read_text_file(path);
+  } catch (const TextFileError& e) {
+    throw ScenarioError(path, "", "cannot read the file: " + e.reason());
+  }
   const fs::path base = fs::path(path).parent_path();
-  return parse_scenario(text.str(), path, base.empty() ? "." : base.string());
+  return parse_scenario(text, path, base.empty() ? "." : base.string());
 }
 
 std::unique_ptr<TrackingController> make_controller(const Scenario& scenario,

@@ -2,26 +2,19 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <functional>
 #include <mutex>
-#include <sstream>
 #include <stdexcept>
 
+#include "hitrack/common/join_names.hpp"
+#include "hitrack/common/text_file.hpp"
 #include "mujoco_loader.hpp"
 
 namespace hitrack {
 
 namespace {
-
-std::string join(const std::vector<std::string>& names, const std::string& sep = ", ") {
-  std::string out;
-  for (std::size_t i = 0; i < names.size(); ++i) out += (i ? sep : "") + names[i];
-  return out;
-}
 
 int line_of(const std::string& text, std::size_t pos) {
   return 1 + static_cast<int>(
@@ -152,18 +145,6 @@ std::vector<std::pair<std::string, std::string>> attributes(const std::string& x
   return out;
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    throw std::runtime_error(path + ": cannot open the URDF file (" +
-                             (err ? std::strerror(err) : "unknown error") + ")");
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 }  // namespace
 
 // ------------------------------------------------------------ text adjustments
@@ -243,7 +224,8 @@ LoadedMujoco load_urdf(const std::string& urdf_path, const MujocoOptions& option
   std::call_once(warning_handler, [] {
     if (!mju_user_warning) mju_user_warning = print_mujoco_warning;
   });
-  PreparedUrdf prepared = prepare_urdf(read_file(urdf_path), options, urdf_path);
+  PreparedUrdf prepared =
+      prepare_urdf(read_text_file(urdf_path, "the URDF file"), options, urdf_path);
 
   // MuJoCo reads the adjusted text from a virtual file of the same name (the
   // VFS matches names without their directory, and the directory still serves
@@ -271,9 +253,8 @@ LoadedMujoco load_urdf(const std::string& urdf_path, const MujocoOptions& option
           "(A + B >= C), which no rigid body has; correct the numbers (MuJoCo's "
           "balanceinertia=\"true\" would change them, and the model would no longer match)";
     if (!prepared.user_compiler_attributes.empty())
-      what +=
-          " (the URDF's own <mujoco><compiler> sets: " + join(prepared.user_compiler_attributes) +
-          ")";
+      what += " (the URDF's own <mujoco><compiler> sets: " +
+              join_names(prepared.user_compiler_attributes) + ")";
     throw std::invalid_argument(what);
   }
   LoadedMujoco out{MjModelPtr(m), std::move(prepared.user_compiler_attributes)};
@@ -304,9 +285,9 @@ std::vector<JointAddress> map_joints(const mjModel* m, const std::vector<std::st
   for (const std::string& name : joint_names) {
     const int j = mj_name2id(m, mjOBJ_JOINT, name.c_str());
     if (j < 0)
-      throw std::invalid_argument(source + ": MuJoCo's model of the URDF has no joint '" + name +
-                                  "' (it has: " + (mj_joints.empty() ? "none" : join(mj_joints)) +
-                                  ")");
+      throw std::invalid_argument(
+          source + ": MuJoCo's model of the URDF has no joint '" + name +
+          "' (it has: " + (mj_joints.empty() ? "none" : join_names(mj_joints)) + ")");
     if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE)
       throw std::invalid_argument(source + ": joint '" + name +
                                   "' is not a single revolute or prismatic joint in MuJoCo");
@@ -318,11 +299,11 @@ std::vector<JointAddress> map_joints(const mjModel* m, const std::vector<std::st
   for (int j = 0; j < m->njnt; ++j)
     if (!used[j]) extra.push_back(mj_joints[j]);
   if (!extra.empty() || m->nv != static_cast<int>(joint_names.size()))
-    throw std::invalid_argument(source + ": MuJoCo's model of the URDF has " +
-                                std::to_string(m->nv) + " degrees of freedom but the model has " +
-                                std::to_string(joint_names.size()) + " joints (" +
-                                join(joint_names) +
-                                "); not in the model: " + (extra.empty() ? "none" : join(extra)));
+    throw std::invalid_argument(
+        source + ": MuJoCo's model of the URDF has " + std::to_string(m->nv) +
+        " degrees of freedom but the model has " + std::to_string(joint_names.size()) +
+        " joints (" + join_names(joint_names) +
+        "); not in the model: " + (extra.empty() ? "none" : join_names(extra)));
   return out;
 }
 
@@ -351,7 +332,7 @@ struct MujocoModelEvaluator::Impl {
       std::vector<std::string> names;
       for (int b = 0; b < m()->nbody; ++b) names.push_back(mj_id2name(m(), mjOBJ_BODY, b));
       throw std::invalid_argument(source + ": MuJoCo's model of the URDF has no body '" + name +
-                                  "' (it has: " + join(names) + ")");
+                                  "' (it has: " + join_names(names) + ")");
     }
     return id;
   }
