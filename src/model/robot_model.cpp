@@ -3,7 +3,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "hitrack/math/skew.hpp"
+#include "hitrack/model/frame_point.hpp"
 
 namespace hitrack {
 
@@ -114,23 +114,18 @@ void RobotModel::update_frames() {
   }
 }
 
-// A frame fixed on its parent: r = R_P t is the world-frame lever arm, so
-// v = v_P + ω × r  ⇒  J_v = J_vP − [r]× J_ω, and with ṙ = ω × r,
-// J̇_v = J̇_vP − [r]× J̇_ω − [ṙ]× J_ω; the angular rows are the parent's.
+// A frame fixed on its parent: its origin is a point fixed on the parent
+// (frame_point.hpp), its rotation the parent's, so the angular rows are the
+// parent's.
 void RobotModel::derive_frame(const Frame& parent, const Eigen::Isometry3d& offset,
                               FrameKinematics& out) const {
   const FrameKinematics& p = parent.kinematics;
-  out.pose = p.pose * offset;
-  const Eigen::Vector3d r = p.pose.linear() * offset.translation();
-  const Eigen::Vector3d omega = p.jacobian.bottomRows<3>() * qd_;
-  const Eigen::Matrix3d rx = skew(r);
-  const Eigen::Matrix3d rdx = skew(omega.cross(r));
-  out.jacobian.topRows<3>().noalias() = p.jacobian.topRows<3>();
-  out.jacobian.topRows<3>().noalias() -= rx * p.jacobian.bottomRows<3>();
+  Eigen::Vector3d origin;
+  frame_point_kinematics(p, offset.translation(), qd_, origin, out.jacobian.topRows<3>(),
+                         out.jacobian_dot.topRows<3>());
+  out.pose.linear().noalias() = p.pose.linear() * offset.linear();
+  out.pose.translation() = origin;
   out.jacobian.bottomRows<3>() = p.jacobian.bottomRows<3>();
-  out.jacobian_dot.topRows<3>().noalias() = p.jacobian_dot.topRows<3>();
-  out.jacobian_dot.topRows<3>().noalias() -= rx * p.jacobian_dot.bottomRows<3>();
-  out.jacobian_dot.topRows<3>().noalias() -= rdx * p.jacobian.bottomRows<3>();
   out.jacobian_dot.bottomRows<3>() = p.jacobian_dot.bottomRows<3>();
 }
 

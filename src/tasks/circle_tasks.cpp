@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "frame_point.hpp"
+#include "hitrack/model/frame_point.hpp"
 
 namespace hitrack {
 
@@ -58,7 +58,7 @@ std::unique_ptr<Task> CircleRadiusTask::clone() const {
 
 void CircleRadiusTask::update(const RobotModel& model, double) {
   Eigen::Vector3d p;
-  detail::frame_point_kinematics(model.frame(frame_), offset_, model.qd(), p, Jv_, Jv_dot_);
+  frame_point_kinematics(model.frame(frame_), offset_, model.qd(), p, Jv_, Jv_dot_);
   const double dx = p.x() - centre_.x(), dy = p.y() - centre_.y();
   const double dx_dot = Jv_.row(0).dot(model.qd()), dy_dot = Jv_.row(1).dot(model.qd());
   const double k = 2.0 * scale_;
@@ -94,7 +94,7 @@ std::unique_ptr<Task> CircleCoordinateTask::clone() const {
 
 void CircleCoordinateTask::update(const RobotModel& model, double) {
   Eigen::Vector3d p;
-  detail::frame_point_kinematics(model.frame(frame_), offset_, model.qd(), p, Jv_, Jv_dot_);
+  frame_point_kinematics(model.frame(frame_), offset_, model.qd(), p, Jv_, Jv_dot_);
   for (int row = 0; row < dim(); ++row) {
     const int a = axes_[row];
     value_(row) = p(a) - centre_(a);

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "hitrack/math/skew.hpp"
+#include "hitrack/model/frame_point.hpp"
 
 namespace hitrack {
 
@@ -29,7 +29,9 @@ PositionTask::PositionTask(std::string name, RobotModel& model, const std::strin
     : Task(name, static_cast<int>(components.size()), model.dof()),
       frame_(model.find_frame(frame)),
       components_(checked(name, std::move(components))),
-      offset_(offset) {
+      offset_(offset),
+      point_jacobian_(3, model.dof()),
+      point_jacobian_dot_(3, model.dof()) {
   model.request_frame(frame_);
 }
 
@@ -38,19 +40,15 @@ std::unique_ptr<Task> PositionTask::clone() const {
 }
 
 void PositionTask::update(const RobotModel& model, double) {
-  const FrameKinematics& f = model.frame(frame_);
-  const Eigen::Vector3d r = f.pose.linear() * offset_;
-  const Eigen::Vector3d p = f.pose.translation() + r;
-  const Eigen::Vector3d omega = f.jacobian.bottomRows<3>() * model.qd();
-  const Eigen::Matrix3d rx = skew(r), rdx = skew(omega.cross(r));
+  Eigen::Vector3d p;
+  frame_point_kinematics(model.frame(frame_), offset_, model.qd(), p, point_jacobian_,
+                         point_jacobian_dot_);
+  // x = S p: the selected rows
   for (int a = 0; a < dim(); ++a) {
     const int c = components_[a];
     value_(a) = p(c);
-    jacobian_.row(a) = f.jacobian.row(c);
-    jacobian_.row(a).noalias() -= rx.row(c) * f.jacobian.bottomRows<3>();
-    jacobian_dot_.row(a) = f.jacobian_dot.row(c);
-    jacobian_dot_.row(a).noalias() -= rx.row(c) * f.jacobian_dot.bottomRows<3>();
-    jacobian_dot_.row(a).noalias() -= rdx.row(c) * f.jacobian.bottomRows<3>();
+    jacobian_.row(a) = point_jacobian_.row(c);
+    jacobian_dot_.row(a) = point_jacobian_dot_.row(c);
   }
 }
 

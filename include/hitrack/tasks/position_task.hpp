@@ -31,6 +31,8 @@ class PositionTask final : public Task {
   int frame_;
   std::vector<int> components_;
   Eigen::Vector3d offset_;
+  // workspace, 3×n: the point's J_v and J̇_v before the selection S
+  Eigen::Matrix<double, 3, Eigen::Dynamic> point_jacobian_, point_jacobian_dot_;
 };
 
 }  // namespace hitrack
