@@ -1,36 +1,20 @@
 #include "hitrack/model/kdl_model.hpp"
 
-#include <cerrno>
-#include <cmath>
-#include <cstring>
-#include <fstream>
-#include <functional>
-#include <limits>
-#include <map>
-#include <mutex>
-#include <set>
-#include <sstream>
 #include <stdexcept>
 
-#include <console_bridge/console.h>
-#include <urdf_model/model.h>
-#include <urdf_parser/urdf_parser.h>
-#include <Eigen/Eigenvalues>
 #include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
 
+#include "hitrack/common/join_names.hpp"
+#include "hitrack/common/text_file.hpp"
 #include "urdf_support.hpp"
 
 namespace hitrack {
 
 namespace {
-
-using namespace urdf_support;
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // ------------------------------------------------------------ conversions
 KDL::Frame to_kdl(const Eigen::Isometry3d& t) {
@@ -49,16 +33,11 @@ Eigen::Matrix3d to_eigen(const KDL::Rotation& r) {
   return m;
 }
 
-bool is_moving(const urdf::Joint& joint) { return joint.type != urdf::Joint::FIXED; }
-
 }  // namespace
 
 // ------------------------------------------------------------ description + workspace
 struct KdlModel::Impl {
-  struct FixedFrame {
-    std::string name, parent;
-    Eigen::Isometry3d offset;
-  };
+  using FixedFrame = urdf_support::FixedLink;
 
   // description
   std::string source, base, tip;
@@ -170,160 +149,52 @@ struct KdlModel::Impl {
     }
   }
 
-  // Registers the links fixed (directly or through other fixed links) to chain
-  // link `link` but not on the chain as frames on it, and adds their inertia to
-  // `body` (null for the base, whose mass does not matter).
-  void attach_fixed_links(const urdf::Link& link, const std::set<std::string>& on_chain,
-                          LinkInertiaSum* body) {
-    std::function<void(const urdf::Link&, const Eigen::Isometry3d&)> visit =
-        [&](const urdf::Link& l, const Eigen::Isometry3d& t) {
-          for (const urdf::LinkSharedPtr& child : l.child_links) {
-            if (on_chain.count(child->name)) continue;
-            // moving joints off the chain were rejected before
-            const Eigen::Isometry3d tc =
-                t * to_isometry(child->parent_joint->parent_to_joint_origin_transform);
-            fixed_frames.push_back({child->name, link.name, tc});
-            if (body && child->inertial) body->add(*child->inertial, tc, source, child->name);
-            visit(*child, tc);
-          }
-        };
-    visit(link, Eigen::Isometry3d::Identity());
-  }
-
   static std::unique_ptr<Impl> build(const std::string& xml, const std::string& source,
                                      const std::string& base, const std::string& tip,
                                      const Eigen::Vector3d& gravity);
 };
 
+// One KDL segment per chain link after the base, its joint the link's parent
+// joint; the links fixed to it off the chain lumped into its inertia.
 std::unique_ptr<KdlModel::Impl> KdlModel::Impl::build(const std::string& xml,
                                                       const std::string& source,
                                                       const std::string& base,
                                                       const std::string& tip,
                                                       const Eigen::Vector3d& gravity) {
-  if (!gravity.allFinite())
-    throw std::invalid_argument(source + ": the gravity vector must be finite");
-  const urdf::ModelInterfaceSharedPtr model = parse_urdf(xml, source);
-
+  const urdf_support::SerialChain extracted =
+      urdf_support::extract_serial_chain(xml, source, base, tip, gravity);
   auto impl = std::make_unique<Impl>();
   impl->source = source;
   impl->base = base;
   impl->tip = tip;
   impl->gravity = gravity;
-
-  // ---- base and tip exist
-  std::vector<std::string> all_links;
-  for (const auto& entry : model->links_) all_links.push_back(entry.first);
-  for (const auto& [role, name] : {std::pair<std::string, std::string>{"base", base}, {"tip", tip}})
-    if (!model->getLink(name))
-      throw std::invalid_argument(source + ": no link named '" + name + "' (the " + role +
-                                  " link); the URDF's links are: " + join_names(all_links));
-  if (base == tip)
-    throw std::invalid_argument(source + ": the base and tip links are the same link '" + base +
-                                "'; the chain needs at least one joint between them");
-
-  // ---- the path tip → base through parent links
-  std::vector<urdf::LinkConstSharedPtr> path;  // tip ... (excluding base)
-  for (urdf::LinkConstSharedPtr l = model->getLink(tip); l; l = l->getParent()) {
-    if (l->name == base) break;
-    path.push_back(l);
-    if (!l->getParent()) {
-      // reached the root without meeting base
-      std::vector<std::string> names;
-      for (auto it = path.rbegin(); it != path.rend(); ++it) names.push_back((*it)->name);
-      std::string what = source + ": the tip link '" + tip + "' is not below the base link '" +
-                         base + "' (the path from the root to the tip is " +
-                         join_names(names, " -> ") + ")";
-      bool tip_above_base = false;
-      for (urdf::LinkConstSharedPtr b = model->getLink(base); b; b = b->getParent())
-        if (b->name == tip) tip_above_base = true;
-      if (tip_above_base)
-        what += "; '" + base + "' is below '" + tip + "': swap the base and the tip?";
-      throw std::invalid_argument(what);
-    }
-  }
-  std::vector<urdf::LinkConstSharedPtr> chain_links{model->getLink(base)};
-  chain_links.insert(chain_links.end(), path.rbegin(), path.rend());
-  std::set<std::string> on_chain;
-  for (const auto& l : chain_links) on_chain.insert(l->name);
-
-  // ---- a serial chain: every moving joint of the tree must be on it
-  for (const auto& [name, joint] : model->joints_) {
-    if (!is_moving(*joint) ||
-        (on_chain.count(joint->child_link_name) && joint->child_link_name != base))
-      continue;
-    // the joint moves a link off the chain (or above base): the dynamics would miss it
-    bool above_base = false;
-    for (urdf::LinkConstSharedPtr b = model->getLink(base); b; b = b->getParent())
-      if (b->name == joint->child_link_name) above_base = true;
-    std::string where;
-    if (above_base)
-      where = "it lies between the URDF's root '" + model->getRoot()->name + "' and the base '" +
-              base + "', so the base would move";
-    else if (on_chain.count(joint->parent_link_name))
-      where = "it hangs off the chain at link '" + joint->parent_link_name + "'";
-    else
-      where = "its parent link '" + joint->parent_link_name + "' is not on the chain";
-    throw std::invalid_argument(
-        source + ": hitrack needs a serial chain from '" + base + "' to '" + tip +
-        "' holding every moving joint, but " + joint_type_name(joint->type) + " joint '" + name +
-        "' moves link '" + joint->child_link_name + "' and " + where +
-        (above_base ? ". Choose a base that is fixed to the root"
-                    : ". The URDF is a tree with a moving branch: choose base/tip so that every "
-                      "moving joint is on the chain, or make the branch's joints fixed"));
-  }
-
-  // ---- segments (base first: the links fixed to it become frames)
+  impl->fixed_frames = extracted.fixed_links;
   impl->links.push_back(base);
-  impl->attach_fixed_links(*chain_links.front(), on_chain, nullptr);
-  for (std::size_t s = 1; s < chain_links.size(); ++s) {
-    const urdf::Link& link = *chain_links[s];
-    const urdf::Joint& joint = *link.parent_joint;
-    const Eigen::Isometry3d origin = to_isometry(joint.parent_to_joint_origin_transform);
-    const KDL::Frame f_origin = to_kdl(origin);
-
-    if (joint.mimic)
-      throw std::invalid_argument(source + ": joint '" + joint.name + "' mimics joint '" +
-                                  joint.mimic->joint_name +
-                                  "'; hitrack does not model coupled (mimic) joints");
-    KDL::Joint kdl_joint(joint.name, KDL::Joint::Fixed);
-    const int type = joint.type;
-    if (type == urdf::Joint::REVOLUTE || type == urdf::Joint::CONTINUOUS ||
-        type == urdf::Joint::PRISMATIC) {
-      const Eigen::Vector3d axis = joint_axis(joint, source);
-      const Eigen::Vector3d axis_parent = origin.linear() * axis;
-      kdl_joint = KDL::Joint(
-          joint.name, f_origin.p, KDL::Vector(axis_parent.x(), axis_parent.y(), axis_parent.z()),
-          type == urdf::Joint::PRISMATIC ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
-      const JointLimits limits = joint_limits(joint, source);
-      const double lo = limits.lower, hi = limits.upper, eff = limits.effort;
+  std::vector<double> lower, upper, effort;
+  for (std::size_t s = 1; s < extracted.links.size(); ++s) {
+    const urdf_support::ChainLink& link = extracted.links[s];
+    const KDL::Frame f_origin = to_kdl(link.origin);
+    KDL::Joint kdl_joint(link.joint, KDL::Joint::Fixed);
+    if (link.moving) {
+      const Eigen::Vector3d axis_parent = link.origin.linear() * link.axis;
+      kdl_joint = KDL::Joint(link.joint, f_origin.p,
+                             KDL::Vector(axis_parent.x(), axis_parent.y(), axis_parent.z()),
+                             link.prismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
       impl->segment_of_joint.push_back(static_cast<int>(s) - 1);
-      impl->prismatic.push_back(type == urdf::Joint::PRISMATIC);
-      impl->joint_names.push_back(joint.name);
-      impl->lower.conservativeResize(impl->lower.size() + 1);
-      impl->upper.conservativeResize(impl->upper.size() + 1);
-      impl->effort.conservativeResize(impl->effort.size() + 1);
-      impl->lower(impl->lower.size() - 1) = lo;
-      impl->upper(impl->upper.size() - 1) = hi;
-      impl->effort(impl->effort.size() - 1) = eff;
+      impl->prismatic.push_back(link.prismatic);
+      impl->joint_names.push_back(link.joint);
+      lower.push_back(link.limits.lower);
+      upper.push_back(link.limits.upper);
+      effort.push_back(link.limits.effort);
       impl->joint_of_segment.push_back(impl->dof() - 1);
-    } else if (type == urdf::Joint::FIXED) {
-      impl->joint_of_segment.push_back(-1);
     } else {
-      throw std::invalid_argument(source + ": joint '" + joint.name + "' is " +
-                                  joint_type_name(type) +
-                                  "; hitrack models revolute, continuous, prismatic and fixed "
-                                  "joints only");
+      impl->joint_of_segment.push_back(-1);
     }
-
-    // its own inertia plus that of the links fixed to it off the chain
-    LinkInertiaSum body;
-    if (link.inertial) body.add(*link.inertial, Eigen::Isometry3d::Identity(), source, link.name);
-    impl->attach_fixed_links(link, on_chain, &body);
     LinkInertia li;
     li.link = link.name;
-    li.mass = body.mass;
-    li.com = body.com();
-    li.inertia_com = body.inertia_com();
+    li.mass = link.inertia.mass;
+    li.com = link.inertia.com();
+    li.inertia_com = link.inertia.inertia_com();
     impl->inertias.push_back(li);
     const Eigen::Matrix3d& ic = li.inertia_com;
     const KDL::RigidBodyInertia kdl_inertia(
@@ -332,27 +203,13 @@ std::unique_ptr<KdlModel::Impl> KdlModel::Impl::build(const std::string& xml,
     impl->chain.addSegment(KDL::Segment(link.name, kdl_joint, f_origin, kdl_inertia));
     impl->links.push_back(link.name);
   }
-  // every moving body (a link moved by a joint, with the links fixed to it)
-  // needs mass: MuJoCo rejects massless moving bodies and M may become singular
-  for (int s = 0; s < impl->segments(); ++s) {
-    const int j = impl->joint_of_segment[s];
-    if (j < 0) continue;
-    double m = 0.0;
-    for (int t = s; t < impl->segments() && (t == s || impl->joint_of_segment[t] < 0); ++t)
-      m += impl->inertias[t].mass;
-    if (m > 0) continue;
-    const urdf::Link& link = *chain_links[s + 1];
-    throw std::invalid_argument(
-        source + ": link '" + link.name + "' is moved by joint '" + impl->joint_names[j] +
-        "' but has " + (link.inertial ? "zero mass" : "no <inertial>") +
-        " (nor do the links fixed to it); every body the chain moves needs a mass and an "
-        "inertia (MuJoCo rejects massless moving bodies, and M may become singular). Give it "
-        "an <inertial>");
-  }
-  if (impl->dof() == 0)
-    throw std::invalid_argument(source + ": the chain from '" + base + "' to '" + tip +
-                                "' has no moving joint (links " + join_names(impl->links, " -> ") +
-                                ")");
+  const auto to_vector = [](const std::vector<double>& v) {
+    return Eigen::VectorXd(
+        Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
+  };
+  impl->lower = to_vector(lower);
+  impl->upper = to_vector(upper);
+  impl->effort = to_vector(effort);
   impl->init_workspace();
   return impl;
 }
@@ -360,7 +217,8 @@ std::unique_ptr<KdlModel::Impl> KdlModel::Impl::build(const std::string& xml,
 // ------------------------------------------------------------ KdlModel
 KdlModel::KdlModel(const std::string& urdf_path, const std::string& base, const std::string& tip,
                    const Eigen::Vector3d& gravity)
-    : KdlModel(Impl::build(read_urdf_file(urdf_path), urdf_path, base, tip, gravity)) {}
+    : KdlModel(
+          Impl::build(read_text_file(urdf_path, "the URDF file"), urdf_path, base, tip, gravity)) {}
 
 KdlModel KdlModel::from_string(const std::string& urdf_xml, const std::string& base,
                                const std::string& tip, const Eigen::Vector3d& gravity,

@@ -1,236 +1,56 @@
 #include "hitrack/model/native_model.hpp"
 
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <fstream>
-#include <functional>
-#include <limits>
-#include <mutex>
-#include <set>
-#include <sstream>
 #include <stdexcept>
-
-#include <console_bridge/console.h>
-#include <urdf_model/model.h>
-#include <urdf_parser/urdf_parser.h>
-#include <Eigen/Eigenvalues>
-
-#include "urdf_support.hpp"
+#include <utility>
 
 namespace hitrack {
 
 namespace {
 
-using namespace urdf_support;
-using spatial::SpatialInertia;
 using spatial::Vector6d;
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-bool is_ancestor(const urdf::ModelInterface& model, const std::string& ancestor,
-                 const std::string& link) {
-  for (urdf::LinkConstSharedPtr l = model.getLink(link); l; l = l->getParent())
-    if (l->name == ancestor) return true;
-  return false;
-}
-
-}  // namespace
-
-struct NativeModel::Description {
-  std::string source, base, tip;
-  Eigen::Vector3d gravity;
-  std::vector<std::string> links;
-  std::vector<LinkFrame> link_frames;
-  std::vector<FixedFrame> fixed_frames;
-  std::vector<Body> bodies;
-  std::vector<std::string> joint_names;
-  std::vector<double> lower, upper, effort;
-};
-
-NativeModel::Description NativeModel::describe(const std::string& xml, const std::string& source,
-                                               const std::string& base, const std::string& tip,
-                                               const Eigen::Vector3d& gravity) {
-  if (!gravity.allFinite())
-    throw std::invalid_argument(source + ": the gravity vector must be finite");
-  const urdf::ModelInterfaceSharedPtr model = parse_urdf(xml, source);
-
-  std::vector<std::string> all_links;
-  for (const auto& entry : model->links_) all_links.push_back(entry.first);
-  if (!model->getLink(base))
-    throw std::invalid_argument(
-        source + ": no link named '" + base +
-        "' (the base link); the URDF's links are: " + join_names(all_links));
-  if (!model->getLink(tip))
-    throw std::invalid_argument(source + ": no link named '" + tip +
-                                "' (the tip link); the URDF's links are: " + join_names(all_links));
-  if (base == tip)
-    throw std::invalid_argument(source + ": the base and tip links are the same link '" + base +
-                                "'; the chain needs at least one joint between them");
-
-  // the chain: base, then the links on the way down to tip
-  std::vector<urdf::LinkConstSharedPtr> chain;
-  for (urdf::LinkConstSharedPtr l = model->getLink(tip); l->name != base; l = l->getParent()) {
-    chain.insert(chain.begin(), l);
-    if (!l->getParent()) {
-      std::vector<std::string> path;
-      for (const auto& c : chain) path.push_back(c->name);
-      throw std::invalid_argument(
-          source + ": the tip link '" + tip + "' is not below the base link '" + base +
-          "' (the path from the root to the tip is " + join_names(path, " -> ") + ")" +
-          (is_ancestor(*model, tip, base)
-               ? "; '" + base + "' is below '" + tip + "': swap the base and the tip?"
-               : std::string()));
-    }
-  }
-  chain.insert(chain.begin(), model->getLink(base));
-  std::set<std::string> on_chain;
-  for (const auto& l : chain) on_chain.insert(l->name);
-
-  // every moving joint must be on the chain: a moving branch or a moving base
-  // would be dynamics this model leaves out
-  for (const auto& [name, joint] : model->joints_) {
-    if (joint->type == urdf::Joint::FIXED ||
-        (on_chain.count(joint->child_link_name) && joint->child_link_name != base))
-      continue;
-    const bool above_base = is_ancestor(*model, joint->child_link_name, base);
-    std::string where;
-    if (above_base)
-      where = "it lies between the URDF's root '" + model->getRoot()->name + "' and the base '" +
-              base + "', so the base would move. Choose a base that is fixed to the root";
-    else if (on_chain.count(joint->parent_link_name))
-      where = "it hangs off the chain at link '" + joint->parent_link_name +
-              "'. The URDF is a tree with a moving branch: choose base/tip so that every moving "
-              "joint is on the chain, or make the branch's joints fixed";
-    else
-      where = "its parent link '" + joint->parent_link_name +
-              "' is not on the chain. The URDF is a tree with a moving branch: choose base/tip "
-              "so that every moving joint is on the chain, or make the branch's joints fixed";
-    throw std::invalid_argument(source + ": hitrack needs a serial chain from '" + base + "' to '" +
-                                tip + "' holding every moving joint, but " +
-                                joint_type_name(joint->type) + " joint '" + name +
-                                "' moves link '" + joint->child_link_name + "' and " + where);
-  }
-
-  Description d;
-  d.source = source;
-  d.base = base;
-  d.tip = tip;
-  d.gravity = gravity;
-  std::vector<LinkInertiaSum> sums;
-
-  // Registers the links fixed to chain link `link` off the chain as frames on
-  // it; their inertia goes to `sum` (null: fixed to the base) through
-  // `body_from_link`.
-  auto attach_fixed = [&](const urdf::Link& link, const Eigen::Isometry3d& body_from_link,
-                          LinkInertiaSum* sum) {
-    std::function<void(const urdf::Link&, const Eigen::Isometry3d&)> visit =
-        [&](const urdf::Link& l, const Eigen::Isometry3d& link_from_l) {
-          for (const urdf::LinkSharedPtr& child : l.child_links) {
-            if (on_chain.count(child->name)) continue;
-            const Eigen::Isometry3d link_from_child =
-                link_from_l * to_isometry(child->parent_joint->parent_to_joint_origin_transform);
-            d.fixed_frames.push_back({child->name, link.name, link_from_child});
-            if (sum && child->inertial)
-              sum->add(*child->inertial, body_from_link * link_from_child, source, child->name);
-            visit(*child, link_from_child);
-          }
-        };
-    visit(link, Eigen::Isometry3d::Identity());
-  };
-
-  d.links.push_back(base);
-  d.link_frames.push_back({-1, Eigen::Isometry3d::Identity()});
-  attach_fixed(*chain.front(), Eigen::Isometry3d::Identity(), nullptr);
-  int body = -1;  // the body the current chain link belongs to
-  Eigen::Isometry3d body_from_link = Eigen::Isometry3d::Identity();
-  for (std::size_t s = 1; s < chain.size(); ++s) {
-    const urdf::Link& link = *chain[s];
-    const urdf::Joint& joint = *link.parent_joint;
-    const Eigen::Isometry3d origin = to_isometry(joint.parent_to_joint_origin_transform);
-    if (joint.mimic)
-      throw std::invalid_argument(source + ": joint '" + joint.name + "' mimics joint '" +
-                                  joint.mimic->joint_name +
-                                  "'; hitrack does not model coupled (mimic) joints");
-    const int type = joint.type;
-    if (type == urdf::Joint::FIXED) {
-      body_from_link = body_from_link * origin;
-    } else if (type == urdf::Joint::REVOLUTE || type == urdf::Joint::CONTINUOUS ||
-               type == urdf::Joint::PRISMATIC) {
-      const Eigen::Vector3d axis = joint_axis(joint, source);
-      Body b;
-      b.link = link.name;
-      b.tree = body_from_link * origin;
-      b.axis = axis;
-      b.prismatic = type == urdf::Joint::PRISMATIC;
-      const JointLimits limits = joint_limits(joint, source);
-      const double lo = limits.lower, hi = limits.upper, eff = limits.effort;
-      d.bodies.push_back(b);
-      d.joint_names.push_back(joint.name);
-      d.lower.push_back(lo);
-      d.upper.push_back(hi);
-      d.effort.push_back(eff);
-      sums.emplace_back();
-      body = static_cast<int>(d.bodies.size()) - 1;
-      body_from_link = Eigen::Isometry3d::Identity();
-    } else {
-      throw std::invalid_argument(source + ": joint '" + joint.name + "' is " +
-                                  joint_type_name(type) +
-                                  "; hitrack models revolute, continuous, prismatic and fixed "
-                                  "joints only");
-    }
-    d.links.push_back(link.name);
-    d.link_frames.push_back({body, body_from_link});
-    LinkInertiaSum* sum = body >= 0 ? &sums[body] : nullptr;
-    if (sum && link.inertial) sum->add(*link.inertial, body_from_link, source, link.name);
-    attach_fixed(link, body_from_link, sum);
-  }
-  if (d.bodies.empty())
-    throw std::invalid_argument(source + ": the chain from '" + base + "' to '" + tip +
-                                "' has no moving joint (links " + join_names(d.links, " -> ") +
-                                ")");
-
-  for (std::size_t k = 0; k < d.bodies.size(); ++k) {
-    const LinkInertiaSum& sum = sums[k];
-    if (!(sum.mass > 0)) {
-      const urdf::LinkConstSharedPtr link = model->getLink(d.bodies[k].link);
-      throw std::invalid_argument(
-          source + ": link '" + d.bodies[k].link + "' is moved by joint '" + d.joint_names[k] +
-          "' but has " + (link->inertial ? "zero mass" : "no <inertial>") +
-          " (nor do the links fixed to it); every body the chain moves needs a mass and an "
-          "inertia, or M may become singular. Give it an <inertial>");
-    }
-    Body& b = d.bodies[k];
-    b.mass = sum.mass;
-    b.com = sum.first_moment / sum.mass;
-    b.inertia_com =
-        sum.about_origin -
-        sum.mass * (b.com.squaredNorm() * Eigen::Matrix3d::Identity() - b.com * b.com.transpose());
-  }
-  return d;
-}
-
-namespace {
 
 Eigen::VectorXd to_vector(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
+// The number of joints of a consistent description (see the header); runs
+// before RobotModel, which needs it.
+int checked_dof(const NativeModel::Description& d) {
+  const auto fail = [&](const std::string& what) {
+    throw std::invalid_argument(d.source + ": " + what);
+  };
+  const std::size_t n = d.bodies.size();
+  if (n == 0) fail("the description has no body");
+  if (d.joint_names.size() != n || d.lower.size() != n || d.upper.size() != n ||
+      d.effort.size() != n)
+    fail("the description has " + std::to_string(n) +
+         " bodies but not as many joint names and limits");
+  if (d.links.empty() || d.links.size() != d.link_frames.size())
+    fail("the description needs one link frame per link, the base first");
+  if (d.links.front() != d.base || d.links.back() != d.tip)
+    fail("the description's base and tip must be its first and last link");
+  if (!d.gravity.allFinite()) fail("the gravity vector must be finite");
+  for (const NativeModel::LinkFrame& f : d.link_frames)
+    if (f.body < -1 || f.body >= static_cast<int>(n) || !f.offset.matrix().allFinite())
+      fail("a link frame has no valid body or offset");
+  for (std::size_t k = 0; k < n; ++k) {
+    const NativeModel::Body& b = d.bodies[k];
+    if (!(b.mass > 0) || !std::isfinite(b.mass) || !b.com.allFinite() ||
+        !b.inertia_com.allFinite() || !b.tree.matrix().allFinite() ||
+        !(std::abs(b.axis.norm() - 1.0) < 1e-9))
+      fail("body '" + b.link + "' needs a positive mass, finite parameters and a unit axis");
+    if (!(d.lower[k] <= d.upper[k]))
+      fail("joint '" + d.joint_names[k] + "' has its lower limit above its upper limit");
+  }
+  return static_cast<int>(n);
+}
+
 }  // namespace
 
 // ------------------------------------------------------------ construction
-NativeModel::NativeModel(const std::string& urdf_path, const std::string& base,
-                         const std::string& tip, const Eigen::Vector3d& gravity)
-    : NativeModel(describe(read_urdf_file(urdf_path), urdf_path, base, tip, gravity)) {}
-
-NativeModel NativeModel::from_string(const std::string& urdf_xml, const std::string& base,
-                                     const std::string& tip, const Eigen::Vector3d& gravity,
-                                     const std::string& source_name) {
-  return NativeModel(describe(urdf_xml, source_name, base, tip, gravity));
-}
-
 NativeModel::NativeModel(Description d)
-    : RobotModel(static_cast<int>(d.bodies.size())),
+    : RobotModel(checked_dof(d)),
       source_(std::move(d.source)),
       base_(std::move(d.base)),
       tip_(std::move(d.tip)),

@@ -54,9 +54,17 @@
 //   J_j = [S_j,lin + S_j,ang × p;  S_j,ang]          (linear rows first)
 //   J̇_j = [Ṡ_j,lin + Ṡ_j,ang × p + S_j,ang × ṗ;  Ṡ_j,ang],  ṗ = V_b,lin + V_b,ang × p.
 //
+// Two ways to build one. From URDF (a file or text): the constructor from a
+// path and from_string() read the chain with urdfdom; they are defined in the
+// URDF library hitrack_urdf (src/model/native_model_urdf.cpp). From a
+// Description (bodies, link frames, fixed frames, joints, gravity) built by any
+// other means: that constructor and all the computation need Eigen only and
+// belong to the real-time core hitrack_core (src/model/native_model.cpp).
+//
 // Setup (construction) throws std::invalid_argument (bad content) or
 // std::runtime_error (unreadable file) with a message that starts with the
-// file name and says what is wrong. update() allocates nothing and never throws.
+// file name (the description's `source`) and says what is wrong. update()
+// allocates nothing and never throws.
 
 #include <memory>
 #include <string>
@@ -72,15 +80,23 @@ namespace hitrack {
 
 class NativeModel final : public RobotModel {
  public:
+  struct Description;
+
   /// Reads `urdf_path` and builds the chain from link `base` to link `tip`.
   /// \param gravity  gravitational acceleration in the base frame, m/s².
+  /// Defined in the URDF library hitrack_urdf.
   NativeModel(const std::string& urdf_path, const std::string& base, const std::string& tip,
               const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81));
   /// The same from URDF text; `source_name` stands for the file in messages.
+  /// Defined in the URDF library hitrack_urdf.
   static NativeModel from_string(const std::string& urdf_xml, const std::string& base,
                                  const std::string& tip,
                                  const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81),
                                  const std::string& source_name = "<urdf string>");
+  /// The chain of `description`, without URDF (real-time core). Throws
+  /// std::invalid_argument naming `description.source` if it is inconsistent
+  /// (see Description).
+  explicit NativeModel(Description description);
 
   std::string backend() const override { return "native"; }
   std::unique_ptr<RobotModel> clone() const override;
@@ -107,6 +123,35 @@ class NativeModel final : public RobotModel {
   };
   const std::vector<Body>& bodies() const { return bodies_; }
 
+  /// A chain link: a native frame fixed on a body (−1: on the base).
+  struct LinkFrame {
+    int body = -1;
+    Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();  // body ← link
+  };
+  /// A frame fixed on a native frame (a link off the chain).
+  struct FixedFrame {
+    std::string name, parent;  // parent: one of the links
+    Eigen::Isometry3d offset;  // parent ← frame
+  };
+  /// Everything the model needs, constant after construction; what the URDF
+  /// constructors read (and what any other source of a serial chain provides).
+  /// Requirements, checked by the constructor: at least one body; `links` and
+  /// `link_frames` of equal size, the base first, each frame's body in
+  /// [−1, n); names and limits of the n joints; lower ≤ upper; finite gravity
+  /// and body parameters, a positive mass and a unit axis (to 1e-9) for every
+  /// body.
+  struct Description {
+    std::string source = "<description>";                    // stands for the file in messages
+    std::string base, tip;                                   // the first and last of `links`
+    Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);  // base frame, m/s²
+    std::vector<std::string> links;                          // native frames: base, then the chain
+    std::vector<LinkFrame> link_frames;                      // same size as links
+    std::vector<FixedFrame> fixed_frames;      // further frames; parents precede children
+    std::vector<Body> bodies;                  // n, base to tip
+    std::vector<std::string> joint_names;      // n
+    std::vector<double> lower, upper, effort;  // n: limits (±inf: none), effort (+inf: none)
+  };
+
  protected:
   void compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
                         const Eigen::Ref<const Eigen::VectorXd>& qd) override;
@@ -115,15 +160,6 @@ class NativeModel final : public RobotModel {
   void compute_native_frame(int native_index, FrameKinematics& out) override;
 
  private:
-  // A chain link: a native frame fixed on a body (−1: on the base).
-  struct LinkFrame {
-    int body = -1;
-    Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();  // body ← link
-  };
-  struct FixedFrame {
-    std::string name, parent;
-    Eigen::Isometry3d offset;
-  };
   // Per-body workspace, world coordinates.
   struct BodyState {
     Eigen::Matrix3d rotation;
@@ -140,12 +176,6 @@ class NativeModel final : public RobotModel {
   };
 
   NativeModel(const NativeModel&) = default;
-  // Everything read from the URDF; built before RobotModel, which needs n.
-  struct Description;
-  static Description describe(const std::string& xml, const std::string& source,
-                              const std::string& base, const std::string& tip,
-                              const Eigen::Vector3d& gravity);
-  explicit NativeModel(Description description);
   // The forward-pass kinematics of body k (pose, S_k, Ṡ_k, V_k) from its
   // parent's, which must be current (state_[k − 1], or the base for k = 0).
   void propagate_kinematics(int k, double q, double qd);
