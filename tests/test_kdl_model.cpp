@@ -1,7 +1,7 @@
-// The URDF/KDL model backend: the project's robot files, the passivity identity
-// Ṁ = C + Cᵀ, frame kinematics against finite differences, the planar URDF
-// against the closed-form PlanarArm, allocation-free updates and every bad-input
-// message.
+// What only the URDF/KDL backend has: the reference data of the project's robot
+// files and the lumping of fixed links as KDL segment inertias, and the joint
+// count check against a scenario's state. What both URDF backends must do alike
+// is in test_urdf_backends.cpp.
 
 #include <cstdlib>
 #include <fstream>
@@ -9,246 +9,19 @@
 #include <string>
 
 #include <gtest/gtest.h>
-#include <Eigen/Eigenvalues>
 
 #include "hitrack/model/kdl_model.hpp"
-#include "hitrack/model/planar_arm.hpp"
 #include "robot_test_support.hpp"
-
-#include "allocation_counter.hpp"
 
 namespace hitrack {
 namespace {
 
 using test::expect_message;
+using test::kRprUrdf;
 using test::max_abs;
 using test::random_joint_positions;
 using test::random_vector;
 using test::robot_path;
-using test::vee;
-using test::write_temp;
-
-// A three-joint test robot with what the project's files lack: a prismatic
-// joint, joint origins with general rpy, an inertial frame rotated against its
-// link, a fixed off-chain sensor link with mass, a fixed link in the middle of
-// the chain and a link beyond the tip.
-const char* kRprUrdf = R"(<?xml version="1.0"?>
-<robot name="rpr">
-  <link name="base"/>
-  <joint name="j1" type="revolute">
-    <parent link="base"/><child link="a"/>
-    <origin xyz="0.1 -0.05 0.3" rpy="0.3 -0.2 0.7"/><axis xyz="0 0.6 0.8"/>
-    <limit lower="-2" upper="2" effort="50" velocity="2"/>
-  </joint>
-  <link name="a">
-    <inertial><origin xyz="0.05 0.1 0.2" rpy="0.4 0.1 -0.3"/><mass value="2.5"/>
-      <inertia ixx="0.03" iyy="0.05" izz="0.04" ixy="0.002" ixz="-0.001" iyz="0.003"/></inertial>
-  </link>
-  <joint name="j2" type="prismatic">
-    <parent link="a"/><child link="b"/>
-    <origin xyz="0 0.2 0.25" rpy="-0.5 0.2 0.1"/><axis xyz="1 0 0"/>
-    <limit lower="-0.3" upper="0.4" effort="200" velocity="1"/>
-  </joint>
-  <link name="b">
-    <inertial><origin xyz="0.1 0 0.05" rpy="0 0 0"/><mass value="1.5"/>
-      <inertia ixx="0.01" iyy="0.02" izz="0.015" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="sensor_mount" type="fixed">
-    <parent link="b"/><child link="sensor"/><origin xyz="0.05 0.05 0.1" rpy="1.0 0 0.5"/>
-  </joint>
-  <link name="sensor">
-    <inertial><origin xyz="0.01 0 0" rpy="0 0 0"/><mass value="0.4"/>
-      <inertia ixx="0.001" iyy="0.002" izz="0.0015" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="b_to_c" type="fixed">
-    <parent link="b"/><child link="c"/><origin xyz="0.2 0 0" rpy="0 0.3 0"/>
-  </joint>
-  <link name="c"/>
-  <joint name="j3" type="continuous">
-    <parent link="c"/><child link="d"/>
-    <origin xyz="0 0 0.1" rpy="0.2 0.1 0"/><axis xyz="0 0 1"/>
-  </joint>
-  <link name="d">
-    <inertial><origin xyz="0 0.05 0.1" rpy="0.2 0 0"/><mass value="0.8"/>
-      <inertia ixx="0.004" iyy="0.005" izz="0.003" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="tool" type="fixed">
-    <parent link="d"/><child link="ee"/><origin xyz="0 0 0.15" rpy="0 0 0"/>
-  </joint>
-  <link name="ee"/>
-  <joint name="beyond" type="fixed">
-    <parent link="ee"/><child link="marker"/><origin xyz="0.02 0 0" rpy="0 0 0"/>
-  </joint>
-  <link name="marker"/>
-</robot>
-)";
-
-struct RobotCase {
-  std::string name;
-  int dof;
-};
-
-class EachRobot : public ::testing::TestWithParam<RobotCase> {
- protected:
-  std::string path() const {
-    if (GetParam().name == "rpr") return write_temp("rpr.urdf", kRprUrdf);
-    return robot_path(GetParam().name);
-  }
-  std::unique_ptr<KdlModel> load(const Eigen::Vector3d& g = Eigen::Vector3d(0, 0, -9.81)) const {
-    return std::make_unique<KdlModel>(path(), "base", "ee", g);
-  }
-};
-
-INSTANTIATE_TEST_SUITE_P(Robots, EachRobot,
-                         ::testing::Values(RobotCase{"iiwa14", 7}, RobotCase{"panda", 7},
-                                           RobotCase{"planar2r", 2}, RobotCase{"rpr", 3}),
-                         [](const auto& info) { return info.param.name; });
-
-TEST_P(EachRobot, LoadsAChainWithFramesAndLimits) {
-  auto m = load();
-  EXPECT_EQ(m->dof(), GetParam().dof);
-  EXPECT_EQ(m->backend(), "kdl");
-  EXPECT_TRUE(m->has_frame("base"));
-  EXPECT_TRUE(m->has_frame("ee"));
-  for (int i = 0; i < m->dof(); ++i) EXPECT_LE(m->position_lower()(i), m->position_upper()(i));
-}
-
-// Ṁ = C + Cᵀ with Ṁ from central differences along q̇, and C q̇ symmetric in
-// its two velocity arguments (the Christoffel form: C(q, v) w = C(q, w) v).
-TEST_P(EachRobot, PassivityAndChristoffelSymmetry) {
-  auto m = load();
-  std::mt19937 rng(7);
-  const int n = m->dof();
-  for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::VectorXd q = random_joint_positions(rng, *m),
-                          qd = random_vector(rng, n, -2.0, 2.0);
-    const double h = 1e-6;
-    m->update(q + h * qd, qd);
-    const Eigen::MatrixXd Mp = m->inertia();
-    m->update(q - h * qd, qd);
-    const Eigen::MatrixXd Mm = m->inertia();
-    m->update(q, qd);
-    const Eigen::MatrixXd Mdot = (Mp - Mm) / (2 * h);
-    const Eigen::MatrixXd C = m->coriolis();
-    EXPECT_LT(max_abs(Mdot - C - C.transpose()), 1e-8 * std::max(1.0, max_abs(m->inertia())))
-        << "trial " << trial;
-    EXPECT_LT(max_abs(m->inertia() - m->inertia().transpose()), 1e-14);
-    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m->inertia()).eigenvalues().minCoeff(),
-              0.0);
-
-    const Eigen::VectorXd w = random_vector(rng, n, -2.0, 2.0);
-    m->update(q, w);
-    const Eigen::VectorXd Cw_v = m->coriolis() * qd;
-    m->update(q, qd);
-    const Eigen::VectorXd Cv_w = m->coriolis() * w;
-    EXPECT_LT(max_abs(Cw_v - Cv_w), 1e-11 * std::max(1.0, max_abs(Cv_w)));
-  }
-}
-
-// g = ∂V/∂q with V = −Σ m_i gravityᵀ c_i, the centres of mass placed by the
-// model's own link frames.
-TEST_P(EachRobot, GravityIsTheGradientOfThePotential) {
-  const Eigen::Vector3d g(0.3, -1.2, -9.81);  // tilted, so that it acts on planar2r too
-  const auto owner = load(g);
-  KdlModel& tilted = *owner;
-  std::vector<int> tframes;
-  for (const LinkInertia& li : tilted.link_inertias()) {
-    tframes.push_back(tilted.find_frame(li.link));
-    tilted.request_frame(tframes.back());
-  }
-  auto potential = [&](const Eigen::VectorXd& q) {
-    tilted.update(q, Eigen::VectorXd::Zero(q.size()));
-    double v = 0;
-    for (std::size_t i = 0; i < tframes.size(); ++i) {
-      const LinkInertia& li = tilted.link_inertias()[i];
-      v -= li.mass * g.dot(tilted.frame(tframes[i]).pose * li.com);
-    }
-    return v;
-  };
-  std::mt19937 rng(3);
-  for (int trial = 0; trial < 10; ++trial) {
-    const Eigen::VectorXd q = random_joint_positions(rng, tilted);
-    Eigen::VectorXd grad(q.size());
-    for (int i = 0; i < q.size(); ++i) {
-      Eigen::VectorXd e = Eigen::VectorXd::Zero(q.size());
-      e(i) = 1e-6;
-      grad(i) = (potential(q + e) - potential(q - e)) / 2e-6;
-    }
-    tilted.update(q, Eigen::VectorXd::Zero(q.size()));
-    EXPECT_LT(max_abs(tilted.gravity() - grad), 1e-7 * std::max(1.0, max_abs(grad)));
-  }
-}
-
-// Pose → Jacobian (finite differences of position and orientation along q̇)
-// and Jacobian → J̇, for every frame of the model.
-TEST_P(EachRobot, FrameJacobiansAndDerivativesMatchFiniteDifferences) {
-  auto m = load();
-  for (int f = 0; f < m->frame_count(); ++f) m->request_frame(f);
-  std::mt19937 rng(11);
-  const int n = m->dof();
-  const double h = 1e-6;
-  for (int trial = 0; trial < 10; ++trial) {
-    const Eigen::VectorXd q = random_joint_positions(rng, *m),
-                          qd = random_vector(rng, n, -2.0, 2.0);
-    std::vector<FrameKinematics> plus, minus, now;
-    m->update(q + h * qd, qd);
-    for (int f = 0; f < m->frame_count(); ++f) plus.push_back(m->frame(f));
-    m->update(q - h * qd, qd);
-    for (int f = 0; f < m->frame_count(); ++f) minus.push_back(m->frame(f));
-    m->update(q, qd);
-    for (int f = 0; f < m->frame_count(); ++f) now.push_back(m->frame(f));
-    for (int f = 0; f < m->frame_count(); ++f) {
-      SCOPED_TRACE(m->frame_name(f));
-      const Eigen::Vector3d v_fd =
-          (plus[f].pose.translation() - minus[f].pose.translation()) / (2 * h);
-      const Eigen::Vector3d w_fd = vee((plus[f].pose.linear() - minus[f].pose.linear()) / (2 * h) *
-                                       now[f].pose.linear().transpose());
-      const Eigen::VectorXd twist = now[f].jacobian * qd;
-      EXPECT_LT((twist.head<3>() - v_fd).norm(), 1e-8);
-      EXPECT_LT((twist.tail<3>() - w_fd).norm(), 1e-8);
-      const Matrix6Xd Jdot_fd = (plus[f].jacobian - minus[f].jacobian) / (2 * h);
-      EXPECT_LT(max_abs(now[f].jacobian_dot - Jdot_fd), 1e-8);
-    }
-  }
-}
-
-TEST_P(EachRobot, UpdateAllocatesNothing) {
-  auto m = load();
-  m->request_frame(m->find_frame("ee"));
-  std::mt19937 rng(5);
-  const Eigen::VectorXd q = random_joint_positions(rng, *m),
-                        qd = random_vector(rng, m->dof(), -2.0, 2.0);
-  m->update(q, qd);  // warm-up
-  g_allocations = 0;
-  g_counting = true;
-  {
-    std::vector<double> probe(100);
-    (void)probe;
-  }  // the counter sees allocations
-  g_counting = false;
-  ASSERT_GT(g_allocations, 0);
-  g_allocations = 0;
-  g_counting = true;
-  for (int i = 0; i < 10; ++i) m->update(q, qd);
-  g_counting = false;
-  EXPECT_EQ(g_allocations, 0);
-}
-
-TEST_P(EachRobot, CloneComputesTheSameAndIsIndependent) {
-  auto m = load();
-  auto c = m->clone();
-  std::mt19937 rng(9);
-  const Eigen::VectorXd q = random_joint_positions(rng, *m),
-                        qd = random_vector(rng, m->dof(), -2.0, 2.0);
-  m->update(q, qd);
-  c->update(q, qd);
-  EXPECT_EQ(max_abs(m->inertia() - c->inertia()), 0.0);
-  EXPECT_EQ(max_abs(m->coriolis() - c->coriolis()), 0.0);
-  EXPECT_EQ(max_abs(m->gravity() - c->gravity()), 0.0);
-  m.reset();  // the clone owns its chain and solvers
-  c->update(q, qd);
-  EXPECT_TRUE(c->inertia().allFinite());
-}
 
 // ---------------------------------------------------------------- the robot files
 TEST(KdlModel, Iiwa14FileHoldsTheReferenceData) {
@@ -368,89 +141,7 @@ TEST(KdlModel, FixedLinksOffTheChainAreFramesAndTheirMassIsLumped) {
   EXPECT_LT(((m.frame(b).pose * t).matrix() - m.frame(s).pose.matrix()).norm(), 1e-12);
 }
 
-TEST(KdlModel, ChainBetweenInnerLinks) {
-  KdlModel m = KdlModel::from_string(kRprUrdf, "base", "d");
-  EXPECT_EQ(m.dof(), 3);
-  EXPECT_TRUE(m.has_frame("ee"));  // fixed beyond the tip: a frame, its (zero) mass lumped
-}
-
-// ---------------------------------------------------------------- bad input
-TEST(KdlModel, MissingFileNamesTheFile) {
-  expect_message<std::runtime_error>([] { KdlModel("/nonexistent/robot.urdf", "base", "ee"); },
-                                     {"/nonexistent/robot.urdf", "cannot open", "No such file"});
-}
-
-TEST(KdlModel, MalformedXmlSaysSo) {
-  const std::string path = write_temp("malformed.urdf", "<robot name='x'><link name='a'></robot>");
-  expect_message<std::invalid_argument>([&] { KdlModel(path, "base", "ee"); },
-                                        {path, "not a valid URDF"});
-  expect_message<std::invalid_argument>(
-      [&] {
-        KdlModel::from_string("not xml at all <", "base", "ee", {0, 0, -9.81}, "bad.urdf");
-      },
-      {"bad.urdf", "not a valid URDF"});
-}
-
-TEST(KdlModel, UnknownBaseOrTipListsTheLinks) {
-  expect_message<std::invalid_argument>(
-      [] { KdlModel(robot_path("planar2r"), "base", "tool0"); },
-      {"planar2r.urdf", "no link named 'tool0'", "tip", "base, ee, link1, link2"});
-  expect_message<std::invalid_argument>([] { KdlModel(robot_path("planar2r"), "world", "ee"); },
-                                        {"planar2r.urdf", "no link named 'world'", "base link"});
-  expect_message<std::invalid_argument>(
-      [] { KdlModel(robot_path("planar2r"), "link2", "link1"); },
-      {"tip link 'link1' is not below the base link 'link2'", "swap"});
-  expect_message<std::invalid_argument>([] { KdlModel(robot_path("planar2r"), "ee", "ee"); },
-                                        {"same link 'ee'"});
-  expect_message<std::invalid_argument>([] { KdlModel(robot_path("planar2r"), "link1", "ee"); },
-                                        {"continuous joint 'joint1' moves link 'link1'",
-                                         "between the URDF's root 'base' and the base 'link1'"});
-  const std::string rigid = R"(<robot name="rigid"><link name="base"/><link name="ee"/>
-    <joint name="weld" type="fixed"><parent link="base"/><child link="ee"/></joint></robot>)";
-  expect_message<std::invalid_argument>(
-      [&] {
-        KdlModel::from_string(rigid, "base", "ee", {0, 0, -9.81}, "rigid.urdf");
-      },
-      {"rigid.urdf", "from 'base' to 'ee' has no moving joint"});
-}
-
-TEST(KdlModel, ATreeWhereAChainIsNeeded) {
-  std::string tree = kRprUrdf;
-  tree.replace(tree.find("<joint name=\"sensor_mount\" type=\"fixed\">"),
-               std::string("<joint name=\"sensor_mount\" type=\"fixed\">").size(),
-               "<joint name=\"sensor_mount\" type=\"continuous\"><axis xyz=\"0 0 1\"/>");
-  expect_message<std::invalid_argument>(
-      [&] {
-        KdlModel::from_string(tree, "base", "ee", {0, 0, -9.81}, "tree.urdf");
-      },
-      {"tree.urdf", "serial chain", "tree with a moving branch", "continuous joint 'sensor_mount'",
-       "link 'sensor'", "hangs off the chain at link 'b'"});
-}
-
-TEST(KdlModel, AMovingLinkWithoutInertia) {
-  std::string bad = kRprUrdf;
-  const std::string d_inertial =
-      R"(<inertial><origin xyz="0 0.05 0.1" rpy="0.2 0 0"/><mass value="0.8"/>
-      <inertia ixx="0.004" iyy="0.005" izz="0.003" ixy="0" ixz="0" iyz="0"/></inertial>)";
-  bad.replace(bad.find(d_inertial), d_inertial.size(), "");
-  expect_message<std::invalid_argument>(
-      [&] {
-        KdlModel::from_string(bad, "base", "ee", {0, 0, -9.81}, "massless.urdf");
-      },
-      {"massless.urdf", "link 'd' is moved by joint 'j3'", "no <inertial>"});
-}
-
-TEST(KdlModel, AFloatingJointIsRejected) {
-  std::string bad = kRprUrdf;
-  bad.replace(bad.find("type=\"continuous\""), std::string("type=\"continuous\"").size(),
-              "type=\"floating\"");
-  expect_message<std::invalid_argument>(
-      [&] {
-        KdlModel::from_string(bad, "base", "ee", {0, 0, -9.81}, "floating.urdf");
-      },
-      {"floating.urdf", "joint 'j3' is floating", "revolute, continuous, prismatic and fixed"});
-}
-
+// ---------------------------------------------------------------- the scenario's state
 TEST(KdlModel, AJointCountThatDiffersFromTheScenarioState) {
   KdlModel m(robot_path("iiwa14"), "base", "ee");
   EXPECT_NO_THROW(m.check_state_size(7, "the initial state q0"));
@@ -458,41 +149,6 @@ TEST(KdlModel, AJointCountThatDiffersFromTheScenarioState) {
       [&] { m.check_state_size(2, "the scenario's initial state q0"); },
       {"iiwa14.urdf", "from 'base' to 'ee' has 7 joints", "joint1, joint2", "joint7",
        "the scenario's initial state q0 has 2 entries"});
-}
-
-// ---------------------------------------------------------------- = PlanarArm
-// Done last in the file: the URDF planar arm equals the closed-form model of
-// Fig. 4 (same M, C, g and frames) to 1e-12.
-TEST(KdlModel, Planar2rEqualsTheClosedFormPlanarArm) {
-  PlanarArmParameters p;
-  p.links = {PlanarLink{0.5, 3.0, 0.25, 0.0, 0.0625},
-             PlanarLink{0.5, 2.0, 0.25, 0.0, 0.041666666666666664}};
-  PlanarArm closed(p);
-  KdlModel urdf(robot_path("planar2r"), "base", "ee");
-  ASSERT_EQ(urdf.joint_names(), (std::vector<std::string>{"joint1", "joint2"}));
-  const std::vector<std::string> frames{"base", "link1", "link2", "ee"};
-  for (const std::string& f : frames) {
-    closed.request_frame(closed.find_frame(f));
-    urdf.request_frame(urdf.find_frame(f));
-  }
-  std::mt19937 rng(4);
-  for (int trial = 0; trial < 100; ++trial) {
-    const Eigen::VectorXd q = random_vector(rng, 2, -M_PI, M_PI),
-                          qd = random_vector(rng, 2, -3.0, 3.0);
-    closed.update(q, qd);
-    urdf.update(q, qd);
-    EXPECT_LT(max_abs(closed.inertia() - urdf.inertia()), 1e-12);
-    EXPECT_LT(max_abs(closed.coriolis() - urdf.coriolis()), 1e-12);
-    EXPECT_LT(max_abs(closed.gravity() - urdf.gravity()), 1e-12);
-    for (const std::string& f : frames) {
-      SCOPED_TRACE(f);
-      const FrameKinematics& a = closed.frame(closed.find_frame(f));
-      const FrameKinematics& b = urdf.frame(urdf.find_frame(f));
-      EXPECT_LT((a.pose.matrix() - b.pose.matrix()).cwiseAbs().maxCoeff(), 1e-12);
-      EXPECT_LT(max_abs(a.jacobian - b.jacobian), 1e-12);
-      EXPECT_LT(max_abs(a.jacobian_dot - b.jacobian_dot), 1e-12);
-    }
-  }
 }
 
 }  // namespace
