@@ -178,6 +178,43 @@ inline const char* const kMixedUrdf = R"(<?xml version="1.0"?>
 </robot>
 )";
 
+/// `xml` with the first `from` replaced by `to`, for the bad-input cases; fails
+/// the test if `from` is not there (the case would test nothing).
+inline std::string replaced(std::string xml, const std::string& from, const std::string& to) {
+  const std::size_t pos = xml.find(from);
+  EXPECT_NE(pos, std::string::npos) << "'" << from << "' not in the URDF";
+  if (pos != std::string::npos) xml.replace(pos, from.size(), to);
+  return xml;
+}
+
+/// Expects `m` to equal the closed-form `closed` (same M, C, g, and pose, J
+/// and J̇ of the frames base, link1, link2 and ee) to 1e-12 on random states.
+inline void expect_equals_planar_arm(RobotModel& closed, RobotModel& m) {
+  const std::vector<std::string> frames{"base", "link1", "link2", "ee"};
+  for (const std::string& f : frames) {
+    closed.request_frame(closed.find_frame(f));
+    m.request_frame(m.find_frame(f));
+  }
+  std::mt19937 rng(4);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Eigen::VectorXd q = random_vector(rng, 2, -M_PI, M_PI),
+                          qd = random_vector(rng, 2, -3.0, 3.0);
+    closed.update(q, qd);
+    m.update(q, qd);
+    EXPECT_LT(max_abs(closed.inertia() - m.inertia()), 1e-12);
+    EXPECT_LT(max_abs(closed.coriolis() - m.coriolis()), 1e-12);
+    EXPECT_LT(max_abs(closed.gravity() - m.gravity()), 1e-12);
+    for (const std::string& f : frames) {
+      SCOPED_TRACE(f);
+      const FrameKinematics& a = closed.frame(closed.find_frame(f));
+      const FrameKinematics& b = m.frame(m.find_frame(f));
+      EXPECT_LT(max_abs(a.pose.matrix() - b.pose.matrix()), 1e-12);
+      EXPECT_LT(max_abs(a.jacobian - b.jacobian), 1e-12);
+      EXPECT_LT(max_abs(a.jacobian_dot - b.jacobian_dot), 1e-12);
+    }
+  }
+}
+
 /// Expects `f()` to throw E with a message containing every piece of `parts`.
 template <typename E, typename F>
 void expect_message(F f, const std::vector<std::string>& parts) {

@@ -237,20 +237,7 @@ TEST(NativeModel, BuiltFromADescriptionEqualsTheClosedFormPlanarArm) {
   EXPECT_EQ(m.dof(), 2);
   EXPECT_EQ(m.source(), "planar description");
   EXPECT_EQ(m.chain_links(), (std::vector<std::string>{"base", "link1", "link2", "ee"}));
-  const int ee = m.find_frame("ee"), closed_ee = closed.find_frame("ee");
-  m.request_frame(ee);
-  closed.request_frame(closed_ee);
-  std::mt19937 rng(4);
-  for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::VectorXd q = random_vector(rng, 2, -M_PI, M_PI),
-                          qd = random_vector(rng, 2, -3.0, 3.0);
-    closed.update(q, qd);
-    m.update(q, qd);
-    EXPECT_LT(max_abs(closed.inertia() - m.inertia()), 1e-12);
-    EXPECT_LT(max_abs(closed.coriolis() - m.coriolis()), 1e-12);
-    EXPECT_LT(max_abs(closed.gravity() - m.gravity()), 1e-12);
-    EXPECT_LT(max_abs(closed.frame(closed_ee).jacobian - m.frame(ee).jacobian), 1e-12);
-  }
+  test::expect_equals_planar_arm(closed, m);
 }
 
 TEST(NativeModel, AnInconsistentDescriptionIsRejected) {

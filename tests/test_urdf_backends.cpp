@@ -25,12 +25,14 @@
 namespace hitrack {
 namespace {
 
+using test::expect_equals_planar_arm;
 using test::expect_message;
 using test::kMixedUrdf;
 using test::kRprUrdf;
 using test::max_abs;
 using test::random_joint_positions;
 using test::random_vector;
+using test::replaced;
 using test::robot_path;
 using test::vee;
 using test::write_temp;
@@ -77,21 +79,18 @@ struct Backend<NativeModel> {
 };
 
 // ---------------------------------------------------------------- every robot
-struct Iiwa14 {
-  static constexpr const char* name = "iiwa14";
-  static constexpr int dof = 7;
+// A robot of the project's robots/ folder.
+template <const char* Name, int Dof>
+struct RobotFile {
+  static constexpr const char* name = Name;
+  static constexpr int dof = Dof;
   static std::string path() { return robot_path(name); }
 };
-struct Panda {
-  static constexpr const char* name = "panda";
-  static constexpr int dof = 7;
-  static std::string path() { return robot_path(name); }
-};
-struct Planar2r {
-  static constexpr const char* name = "planar2r";
-  static constexpr int dof = 2;
-  static std::string path() { return robot_path(name); }
-};
+constexpr char kIiwa14[] = "iiwa14", kPanda[] = "panda", kPlanar2r[] = "planar2r";
+using Iiwa14 = RobotFile<kIiwa14, 7>;
+using Panda = RobotFile<kPanda, 7>;
+using Planar2r = RobotFile<kPlanar2r, 2>;
+// the two test robots, written to this process's temporary folder
 struct Rpr {
   static constexpr const char* name = "rpr";
   static constexpr int dof = 3;
@@ -286,9 +285,25 @@ TYPED_TEST(EachRobot, CloneComputesTheSameAndIsIndependent) {
 }
 
 // ---------------------------------------------------------------- each backend
+// A bad-input case: a URDF, one edit of it, the source name and what the
+// message must say.
+struct BadCase {
+  const char* urdf;
+  std::string from, to, source;
+  std::vector<std::string> parts;
+};
+
 template <typename Model>
 class EachBackend : public ::testing::Test {
  protected:
+  static void expect_rejected(const std::vector<BadCase>& cases) {
+    for (const BadCase& c : cases) {
+      SCOPED_TRACE(c.source);
+      const std::string xml = replaced(c.urdf, c.from, c.to);
+      expect_message<std::invalid_argument>([&] { from_string(xml, "base", "ee", c.source); },
+                                            c.parts);
+    }
+  }
   static Model from_string(const std::string& xml, const std::string& base, const std::string& tip,
                            const std::string& source) {
     return Model::from_string(xml, base, tip, {0, 0, -9.81}, source);
@@ -314,29 +329,7 @@ TYPED_TEST(EachBackend, Planar2rEqualsTheClosedFormPlanarArm) {
   PlanarArm closed(p);
   TypeParam urdf(robot_path("planar2r"), "base", "ee");
   ASSERT_EQ(urdf.joint_names(), (std::vector<std::string>{"joint1", "joint2"}));
-  const std::vector<std::string> frames{"base", "link1", "link2", "ee"};
-  for (const std::string& f : frames) {
-    closed.request_frame(closed.find_frame(f));
-    urdf.request_frame(urdf.find_frame(f));
-  }
-  std::mt19937 rng(4);
-  for (int trial = 0; trial < 100; ++trial) {
-    const Eigen::VectorXd q = random_vector(rng, 2, -M_PI, M_PI),
-                          qd = random_vector(rng, 2, -3.0, 3.0);
-    closed.update(q, qd);
-    urdf.update(q, qd);
-    EXPECT_LT(max_abs(closed.inertia() - urdf.inertia()), 1e-12);
-    EXPECT_LT(max_abs(closed.coriolis() - urdf.coriolis()), 1e-12);
-    EXPECT_LT(max_abs(closed.gravity() - urdf.gravity()), 1e-12);
-    for (const std::string& f : frames) {
-      SCOPED_TRACE(f);
-      const FrameKinematics& a = closed.frame(closed.find_frame(f));
-      const FrameKinematics& b = urdf.frame(urdf.find_frame(f));
-      EXPECT_LT(max_abs(a.pose.matrix() - b.pose.matrix()), 1e-12);
-      EXPECT_LT(max_abs(a.jacobian - b.jacobian), 1e-12);
-      EXPECT_LT(max_abs(a.jacobian_dot - b.jacobian_dot), 1e-12);
-    }
-  }
+  expect_equals_planar_arm(closed, urdf);
 }
 
 TYPED_TEST(EachBackend, ChainBetweenInnerLinks) {
@@ -396,99 +389,87 @@ TYPED_TEST(EachBackend, UnknownBaseOrTipListsTheLinks) {
 }
 
 TYPED_TEST(EachBackend, ATreeWhereAChainIsNeeded) {
-  // a moving sensor on the rpr robot
-  std::string tree = kRprUrdf;
-  tree.replace(tree.find("<joint name=\"sensor_mount\" type=\"fixed\">"),
-               std::string("<joint name=\"sensor_mount\" type=\"fixed\">").size(),
-               "<joint name=\"sensor_mount\" type=\"continuous\"><axis xyz=\"0 0 1\"/>");
-  expect_message<std::invalid_argument>(
-      [&] { TestFixture::from_string(tree, "base", "ee", "tree.urdf"); },
-      {"tree.urdf", "serial chain", "tree with a moving branch", "continuous joint 'sensor_mount'",
-       "link 'sensor'", "hangs off the chain at link 'b'"});
-  // a moving camera on the mixed one
-  std::string mixed_tree = kMixedUrdf;
-  const std::string fixed = "<joint name=\"camera_mount\" type=\"fixed\">";
-  mixed_tree.replace(mixed_tree.find(fixed), fixed.size(),
-                     "<joint name=\"camera_mount\" type=\"continuous\"><axis xyz=\"0 0 1\"/>");
-  expect_message<std::invalid_argument>(
-      [&] { TestFixture::from_string(mixed_tree, "base", "ee", "tree.urdf"); },
-      {"tree.urdf", "serial chain", "tree with a moving branch", "continuous joint 'camera_mount'",
-       "link 'camera'", "hangs off the chain at link 'carriage'"});
+  this->expect_rejected({
+      // a moving sensor on the rpr robot
+      {kRprUrdf,
+       "<joint name=\"sensor_mount\" type=\"fixed\">",
+       "<joint name=\"sensor_mount\" type=\"continuous\"><axis xyz=\"0 0 1\"/>",
+       "tree.urdf",
+       {"tree.urdf", "serial chain", "tree with a moving branch", "continuous joint 'sensor_mount'",
+        "link 'sensor'", "hangs off the chain at link 'b'"}},
+      // a moving camera on the mixed one
+      {kMixedUrdf,
+       "<joint name=\"camera_mount\" type=\"fixed\">",
+       "<joint name=\"camera_mount\" type=\"continuous\"><axis xyz=\"0 0 1\"/>",
+       "tree.urdf",
+       {"tree.urdf", "serial chain", "tree with a moving branch", "continuous joint 'camera_mount'",
+        "link 'camera'", "hangs off the chain at link 'carriage'"}},
+  });
 }
 
 TYPED_TEST(EachBackend, AMovingLinkWithoutInertia) {
-  std::string bad = kRprUrdf;
-  const std::string d_inertial =
-      R"(<inertial><origin xyz="0 0.05 0.1" rpy="0.2 0 0"/><mass value="0.8"/>
-      <inertia ixx="0.004" iyy="0.005" izz="0.003" ixy="0" ixz="0" iyz="0"/></inertial>)";
-  bad.replace(bad.find(d_inertial), d_inertial.size(), "");
-  expect_message<std::invalid_argument>(
-      [&] { TestFixture::from_string(bad, "base", "ee", "massless.urdf"); },
-      {"massless.urdf", "link 'd' is moved by joint 'j3'", "no <inertial>"});
-
-  std::string mixed_bad = kMixedUrdf;
-  const std::string hand =
-      R"(<inertial><origin xyz="0.01 0.04 0.09" rpy="0.25 0 0.1"/><mass value="0.9"/>
-      <inertia ixx="0.0045" iyy="0.0052" izz="0.0031" ixy="0.0002" ixz="0" iyz="0"/></inertial>)";
-  ASSERT_NE(mixed_bad.find(hand), std::string::npos);
-  mixed_bad.replace(mixed_bad.find(hand), hand.size(), "");
-  expect_message<std::invalid_argument>(
-      [&] { TestFixture::from_string(mixed_bad, "base", "ee", "massless.urdf"); },
-      {"massless.urdf", "link 'hand' is moved by joint 'wrist'", "no <inertial>"});
+  this->expect_rejected({
+      {kRprUrdf,
+       R"(<inertial><origin xyz="0 0.05 0.1" rpy="0.2 0 0"/><mass value="0.8"/>
+      <inertia ixx="0.004" iyy="0.005" izz="0.003" ixy="0" ixz="0" iyz="0"/></inertial>)",
+       "",
+       "massless.urdf",
+       {"massless.urdf", "link 'd' is moved by joint 'j3'", "no <inertial>"}},
+      {kMixedUrdf,
+       R"(<inertial><origin xyz="0.01 0.04 0.09" rpy="0.25 0 0.1"/><mass value="0.9"/>
+      <inertia ixx="0.0045" iyy="0.0052" izz="0.0031" ixy="0.0002" ixz="0" iyz="0"/></inertial>)",
+       "",
+       "massless.urdf",
+       {"massless.urdf", "link 'hand' is moved by joint 'wrist'", "no <inertial>"}},
+  });
   // a massless moving link is fine when a fixed link carries the body's mass
-  std::string carried = kMixedUrdf;
-  const std::string carriage =
-      R"(<inertial><origin xyz="0.08 0.01 0.04" rpy="0.1 0 0"/><mass value="1.3"/>
-      <inertia ixx="0.012" iyy="0.021" izz="0.016" ixy="0.001" ixz="0" iyz="0"/></inertial>)";
-  ASSERT_NE(carried.find(carriage), std::string::npos);
-  carried.replace(carried.find(carriage), carriage.size(), "");
+  const std::string carried =
+      replaced(kMixedUrdf,
+               R"(<inertial><origin xyz="0.08 0.01 0.04" rpy="0.1 0 0"/><mass value="1.3"/>
+      <inertia ixx="0.012" iyy="0.021" izz="0.016" ixy="0.001" ixz="0" iyz="0"/></inertial>)",
+               "");
   EXPECT_NO_THROW(TypeParam::from_string(carried, "base", "ee"));
 }
 
 TYPED_TEST(EachBackend, UnsupportedJointsAndBadInertias) {
-  std::string rpr_floating = kRprUrdf;
-  rpr_floating.replace(rpr_floating.find("type=\"continuous\""),
-                       std::string("type=\"continuous\"").size(), "type=\"floating\"");
-  expect_message<std::invalid_argument>(
-      [&] { TestFixture::from_string(rpr_floating, "base", "ee", "floating.urdf"); },
-      {"floating.urdf", "joint 'j3' is floating", "revolute, continuous, prismatic and fixed"});
-  std::string floating = kMixedUrdf;
-  floating.replace(floating.find("type=\"continuous\""), std::string("type=\"continuous\"").size(),
-                   "type=\"floating\"");
-  expect_message<std::invalid_argument>(
-      [&] { TestFixture::from_string(floating, "base", "ee", "floating.urdf"); },
-      {"floating.urdf", "joint 'wrist' is floating", "revolute, continuous, prismatic and fixed"});
-  std::string negative = kMixedUrdf;
-  negative.replace(negative.find("<mass value=\"0.9\"/>"),
-                   std::string("<mass value=\"0.9\"/>").size(), "<mass value=\"-0.9\"/>");
-  expect_message<std::invalid_argument>(
-      [&] { TestFixture::from_string(negative, "base", "ee", "neg.urdf"); },
-      {"neg.urdf", "link 'hand' has a negative mass"});
-  std::string indefinite = kMixedUrdf;
-  indefinite.replace(indefinite.find("ixx=\"0.0045\""), std::string("ixx=\"0.0045\"").size(),
-                     "ixx=\"-0.0045\"");
-  expect_message<std::invalid_argument>(
-      [&] { TestFixture::from_string(indefinite, "base", "ee", "indef.urdf"); },
-      {"indef.urdf", "inertia of link 'hand' is not positive semi-definite"});
+  this->expect_rejected({
+      {kRprUrdf,
+       "type=\"continuous\"",
+       "type=\"floating\"",
+       "floating.urdf",
+       {"floating.urdf", "joint 'j3' is floating", "revolute, continuous, prismatic and fixed"}},
+      {kMixedUrdf,
+       "type=\"continuous\"",
+       "type=\"floating\"",
+       "floating.urdf",
+       {"floating.urdf", "joint 'wrist' is floating", "revolute, continuous, prismatic and fixed"}},
+      {kMixedUrdf,
+       "<mass value=\"0.9\"/>",
+       "<mass value=\"-0.9\"/>",
+       "neg.urdf",
+       {"neg.urdf", "link 'hand' has a negative mass"}},
+      {kMixedUrdf,
+       "ixx=\"0.0045\"",
+       "ixx=\"-0.0045\"",
+       "indef.urdf",
+       {"indef.urdf", "inertia of link 'hand' is not positive semi-definite"}},
+      {kMixedUrdf,
+       "<axis xyz=\"0 1 0\"/>",
+       "<axis xyz=\"0 1 0\"/><mimic joint=\"shoulder\" multiplier=\"2\"/>",
+       "mimic.urdf",
+       {"mimic.urdf", "joint 'wrist' mimics joint 'shoulder'"}},
+      {kMixedUrdf,
+       "lower=\"-0.25\" upper=\"0.35\"",
+       "lower=\"0.35\" upper=\"-0.25\"",
+       "limits.urdf",
+       {"limits.urdf", "joint 'slide' has lower limit 0.35", "above its upper limit -0.25"}},
+  });
   expect_message<std::invalid_argument>(
       [] {
         TypeParam(robot_path("planar2r"), "base", "ee",
                   Eigen::Vector3d(0, 0, std::numeric_limits<double>::quiet_NaN()));
       },
       {"planar2r.urdf", "gravity vector must be finite"});
-  std::string mimic = kMixedUrdf;
-  const std::string wrist_axis = "<axis xyz=\"0 1 0\"/>";
-  mimic.replace(mimic.find(wrist_axis), wrist_axis.size(),
-                wrist_axis + "<mimic joint=\"shoulder\" multiplier=\"2\"/>");
-  expect_message<std::invalid_argument>(
-      [&] { TestFixture::from_string(mimic, "base", "ee", "mimic.urdf"); },
-      {"mimic.urdf", "joint 'wrist' mimics joint 'shoulder'"});
-  std::string limits = kMixedUrdf;
-  const std::string range = "lower=\"-0.25\" upper=\"0.35\"";
-  limits.replace(limits.find(range), range.size(), "lower=\"0.35\" upper=\"-0.25\"");
-  expect_message<std::invalid_argument>(
-      [&] { TestFixture::from_string(limits, "base", "ee", "limits.urdf"); },
-      {"limits.urdf", "joint 'slide' has lower limit 0.35", "above its upper limit -0.25"});
 }
 
 }  // namespace
