@@ -1,11 +1,16 @@
 # The libraries, one per layer, each from an explicit source list (a new file is
 # added here on purpose, so that its layer is a decision, not a glob).
 #
-#   hitrack_core   real-time core: math, models without a file format, tasks,
-#                  references, the hierarchy (5)-(15), the laws (20)/(22), the
-#                  controller, baselines. Depends on Eigen only.
-#   hitrack_urdf   URDF loading (urdfdom) and the KDL reference backend; the
-#                  native backend's URDF reader (its dynamics are in core).
+#   hitrack_core   real-time core: math, models (the planar arm; the native
+#                  spatial-algebra backend's dynamics, built from a plain
+#                  description), tasks, references, the hierarchy (5)-(15), the
+#                  laws (20)/(22), the controller, baselines; small setup-time
+#                  helpers (common/). Depends on Eigen only.
+#   hitrack_urdf   URDF reading and serial-chain extraction (urdfdom), the KDL
+#                  reference backend, the native backend's URDF constructors.
+#                  The native model is split so that a real-time program can
+#                  link its dynamics without urdfdom; the loader's checks and
+#                  messages stay in one place for both backends.
 #   hitrack_sim    plants (the model itself, MuJoCo) and the closed-loop simulator.
 #   hitrack_io     scenario files (YAML), logs and summaries.
 #   hitrack_tools  plumbing that the command-line tool and other front ends
@@ -16,10 +21,13 @@
 
 set(HITRACK_CORE_SOURCES
   common/assert.cpp
+  common/join_names.cpp
+  common/text_file.cpp
   math/euler_angles.cpp
   math/orientation_error.cpp
   math/truncated_gram_pinv.cpp
   math/truncated_pinv.cpp
+  model/native_model.cpp
   model/planar_arm.cpp
   model/robot_model.cpp
   tasks/circle_tasks.cpp
@@ -45,7 +53,7 @@ set(HITRACK_CORE_SOURCES
   baselines/inverse_extended_jacobian.cpp)
 set(HITRACK_URDF_SOURCES
   model/kdl_model.cpp
-  model/native_model.cpp
+  model/native_model_urdf.cpp
   model/urdf_support.cpp)
 set(HITRACK_SIM_SOURCES
   sim/model_plant.cpp

@@ -4,28 +4,23 @@
 #include <Eigen/Eigenvalues>
 
 #include "hitrack/baselines/inverse_extended_jacobian.hpp"
+#include "hitrack/common/enum_names.hpp"
 #include "hitrack/control/controller.hpp"
 #include "hitrack/control/hierarchy.hpp"
 
 namespace hitrack {
 
-const char* to_string(StepStatus status) {
-  switch (status) {
-    case StepStatus::ok:
-      return "ok";
-    case StepStatus::degraded:
-      return "degraded";
-    case StepStatus::singular:
-      return "singular";
-    case StepStatus::non_finite_input:
-      return "non_finite_input";
-    case StepStatus::non_finite_output:
-      return "non_finite_output";
-    case StepStatus::invalid_input:
-      return "invalid_input";
-  }
-  return "unknown";
-}
+namespace {
+constexpr EnumName<StepStatus> kStepStatusNames[] = {
+    {StepStatus::ok, "ok"},
+    {StepStatus::degraded, "degraded"},
+    {StepStatus::singular, "singular"},
+    {StepStatus::non_finite_input, "non_finite_input"},
+    {StepStatus::non_finite_output, "non_finite_output"},
+    {StepStatus::invalid_input, "invalid_input"}};
+}  // namespace
+
+const char* to_string(StepStatus status) { return enum_name(status, kStepStatusNames); }
 
 TaskGains TaskGains::defaults(int dim) {
   TaskGains g;

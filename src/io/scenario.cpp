@@ -7,6 +7,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "hitrack/common/enum_names.hpp"
 #include "hitrack/common/text_file.hpp"
 #include "hitrack/model/kdl_model.hpp"
 #include "hitrack/model/native_model.hpp"
@@ -33,15 +34,22 @@ ScenarioError::ScenarioError(std::string file, std::string key_path, std::string
       key_path_(std::move(key_path)),
       message_(std::move(message)) {}
 
-const char* to_string(PlantKind plant) {
-  switch (plant) {
-    case PlantKind::Model:
-      return "model";
-    case PlantKind::Mujoco:
-      return "mujoco";
-  }
-  return "unknown";
+namespace {
+constexpr EnumName<PlantKind> kPlantNames[] = {{PlantKind::Model, "model"},
+                                               {PlantKind::Mujoco, "mujoco"}};
+// the plant layer names its integrators (to_string(Integrator))
+const EnumName<Integrator> kIntegratorNames[] = {{Integrator::Euler, to_string(Integrator::Euler)},
+                                                 {Integrator::RK4, to_string(Integrator::RK4)}};
+
+// The value a YAML text names in `names`, or fail("expected 'a' or 'b', got ...").
+template <class E, std::size_t N>
+E parse_enum(const YamlValue& v, const EnumName<E> (&names)[N]) {
+  if (auto value = enum_from_name(v.text(), names)) return *value;
+  v.fail("expected " + enum_name_list(names) + ", got " + v.describe());
 }
+}  // namespace
+
+const char* to_string(PlantKind plant) { return enum_name(plant, kPlantNames); }
 
 int Scenario::task_dimension() const {
   int m = 0;
@@ -600,23 +608,9 @@ void read_simulation(const YamlValue& v, Scenario& s) {
       dt->fail("expected a time step no longer than the duration (" + std::to_string(sim.duration) +
                " s), got " + dt->describe());
   }
-  if (auto i = v.find("integrator")) {
-    const std::string name = i->text();
-    if (name == "euler")
-      s.integrator = Integrator::Euler;
-    else if (name == "rk4")
-      s.integrator = Integrator::RK4;
-    else
-      i->fail("expected 'euler' or 'rk4', got " + i->describe());
-  }
+  if (auto i = v.find("integrator")) s.integrator = parse_enum(*i, kIntegratorNames);
   if (auto p = v.find("plant")) {
-    const std::string name = p->text();
-    if (name == "model")
-      s.plant = PlantKind::Model;
-    else if (name == "mujoco")
-      s.plant = PlantKind::Mujoco;
-    else
-      p->fail("expected 'model' or 'mujoco', got " + p->describe());
+    s.plant = parse_enum(*p, kPlantNames);
     if (s.plant == PlantKind::Mujoco && s.robot.kind != RobotDescription::Kind::Urdf)
       p->fail("plant 'mujoco' needs a robot given by 'robot.urdf'");
   }

@@ -11,6 +11,7 @@
 #include <urdf_parser/urdf_parser.h>
 #include <Eigen/Eigenvalues>
 
+#include "hitrack/common/enum_names.hpp"
 #include "hitrack/common/join_names.hpp"
 
 namespace hitrack::urdf_support {
@@ -59,22 +60,13 @@ Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
 }
 
 const char* joint_type_name(int type) {
-  switch (type) {
-    case urdf::Joint::REVOLUTE:
-      return "revolute";
-    case urdf::Joint::CONTINUOUS:
-      return "continuous";
-    case urdf::Joint::PRISMATIC:
-      return "prismatic";
-    case urdf::Joint::FLOATING:
-      return "floating";
-    case urdf::Joint::PLANAR:
-      return "planar";
-    case urdf::Joint::FIXED:
-      return "fixed";
-    default:
-      return "unknown";
-  }
+  static constexpr EnumName<int> kJointTypeNames[] = {{urdf::Joint::REVOLUTE, "revolute"},
+                                                      {urdf::Joint::CONTINUOUS, "continuous"},
+                                                      {urdf::Joint::PRISMATIC, "prismatic"},
+                                                      {urdf::Joint::FLOATING, "floating"},
+                                                      {urdf::Joint::PLANAR, "planar"},
+                                                      {urdf::Joint::FIXED, "fixed"}};
+  return enum_name(type, kJointTypeNames);
 }
 
 Eigen::Vector3d joint_axis(const urdf::Joint& joint, const std::string& source) {

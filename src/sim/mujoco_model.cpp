@@ -52,20 +52,22 @@ std::vector<Element> scan_elements(const std::string& xml, const std::string& so
       if (e == std::string::npos) fail(std::string("unterminated ") + what, i);
       i = e + std::strlen(terminator);
     };
-    if (xml.compare(i, 4, "<!--") == 0) {
-      skip_to("-->", "comment");
-      continue;
-    }
-    if (xml.compare(i, 9, "<![CDATA[") == 0) {
-      skip_to("]]>", "CDATA section");
-      continue;
-    }
-    if (xml.compare(i, 2, "<?") == 0) {
-      skip_to("?>", "processing instruction");
-      continue;
-    }
-    if (xml.compare(i, 2, "<!") == 0) {
-      skip_to(">", "declaration");
+    // what is not an element is skipped whole ("<!" last: it starts the others)
+    struct Skipped {
+      const char *open, *close, *what;
+    };
+    static constexpr Skipped kSkipped[] = {{"<!--", "-->", "comment"},
+                                           {"<![CDATA[", "]]>", "CDATA section"},
+                                           {"<?", "?>", "processing instruction"},
+                                           {"<!", ">", "declaration"}};
+    const Skipped* skipped = nullptr;
+    for (const Skipped& s : kSkipped)
+      if (xml.compare(i, std::strlen(s.open), s.open) == 0) {
+        skipped = &s;
+        break;
+      }
+    if (skipped) {
+      skip_to(skipped->close, skipped->what);
       continue;
     }
     const bool closing = xml.compare(i, 2, "</") == 0;

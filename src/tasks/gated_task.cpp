@@ -3,6 +3,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "hitrack/common/enum_names.hpp"
 #include "hitrack/tasks/euler_task.hpp"
 
 namespace hitrack {
@@ -34,22 +35,15 @@ void check_euler_chart(const std::string& name, const GateRule& rule, const Task
 
 }  // namespace
 
-const char* to_string(GateSource source) {
-  switch (source) {
-    case GateSource::current:
-      return "current";
-    case GateSource::desired:
-      return "desired";
-    case GateSource::both:
-      return "both";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumName<GateSource> kGateSourceNames[] = {
+    {GateSource::current, "current"}, {GateSource::desired, "desired"}, {GateSource::both, "both"}};
+}  // namespace
+
+const char* to_string(GateSource source) { return enum_name(source, kGateSourceNames, "?"); }
 
 GateSource gate_source_from_string(const std::string& name) {
-  if (name == "current") return GateSource::current;
-  if (name == "desired") return GateSource::desired;
-  if (name == "both") return GateSource::both;
+  if (auto source = enum_from_name(name, kGateSourceNames)) return *source;
   throw std::invalid_argument("unknown gate source '" + name +
                               "' (expected current, desired or both)");
 }

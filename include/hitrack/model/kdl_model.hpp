@@ -63,7 +63,13 @@ struct LinkInertia {
 class KdlModel final : public RobotModel {
  public:
   /// Reads `urdf_path` and builds the chain from link `base` to link `tip`.
-  /// \param gravity  gravitational acceleration in the base frame, m/s².
+  /// @param urdf_path  the URDF file.
+  /// @param base, tip  link names: the chain runs from `base` to `tip`.
+  /// @param gravity    gravitational acceleration in the base frame, m/s².
+  /// @throws std::runtime_error if the file cannot be read; std::invalid_argument
+  ///         naming the file for content that is not a serial chain with
+  ///         valid joints and inertias.
+  /// @setup
   KdlModel(const std::string& urdf_path, const std::string& base, const std::string& tip,
            const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81));
   /// The same from URDF text; `source_name` stands for the file in messages.

@@ -83,8 +83,14 @@ class NativeModel final : public RobotModel {
   struct Description;
 
   /// Reads `urdf_path` and builds the chain from link `base` to link `tip`.
-  /// \param gravity  gravitational acceleration in the base frame, m/s².
   /// Defined in the URDF library hitrack_urdf.
+  /// @param urdf_path  the URDF file.
+  /// @param base, tip  link names: the chain runs from `base` to `tip`.
+  /// @param gravity    gravitational acceleration in the base frame, m/s².
+  /// @throws std::runtime_error if the file cannot be read; std::invalid_argument
+  ///         naming the file for content that is not a serial chain with
+  ///         valid joints and inertias (the same checks and messages as KdlModel).
+  /// @setup
   NativeModel(const std::string& urdf_path, const std::string& base, const std::string& tip,
               const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81));
   /// The same from URDF text; `source_name` stands for the file in messages.
@@ -112,7 +118,7 @@ class NativeModel final : public RobotModel {
   struct Body {
     std::string link;  // the joint's child link, whose frame is the body frame
     /// parent body frame (or the base) ← this joint's frame at q = 0: the
-    /// fixed joints between them composed with this joint's <origin>.
+    /// fixed joints between them composed with this joint's `<origin>`.
     Eigen::Isometry3d tree = Eigen::Isometry3d::Identity();
     Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit, joint (= body) frame
     bool prismatic = false;

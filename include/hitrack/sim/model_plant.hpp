@@ -21,16 +21,11 @@ class ModelPlant final : public Plant {
   ModelPlant(const RobotModel& model, Integrator integrator);
   int dof() const override { return model_->dof(); }
   std::string name() const override { return "model"; }
-  /// Sets the state.
-  /// @param q, qd  joint positions and velocities, size n each.
-  /// @throws std::invalid_argument for wrong sizes (nothing is allocated).
+  /// As Plant::reset(); allocates nothing.
   void reset(const Eigen::Ref<const Eigen::VectorXd>& q,
              const Eigen::Ref<const Eigen::VectorXd>& qd) override;
-  /// One Euler step or four RK4 stages of q̈ = M⁻¹(τ − C q̇ − g), τ held.
-  /// @param tau  joint torques, size n.
-  /// @param dt   the step, s (> 0).
-  /// @return false, with nothing computed, for a τ not of size n.
-  /// @realtime
+  /// As Plant::step(): one Euler step or four RK4 stages of
+  /// q̈ = M⁻¹(τ − C q̇ − g), τ held. @realtime
   bool step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) override;
   const Eigen::VectorXd& q() const override { return q_; }
   const Eigen::VectorXd& qd() const override { return qd_; }

@@ -55,20 +55,14 @@ class MujocoPlant final : public Plant {
 
   int dof() const override { return static_cast<int>(q_.size()); }
   std::string name() const override { return "mujoco"; }
-  /// Restarts the simulation at (q, q̇), time 0, and clears a failed state.
-  /// @param q, qd  joint positions and velocities, size n each.
-  /// @throws std::invalid_argument for wrong sizes.
+  /// As Plant::reset(); also restarts the time at 0 and clears a failed state.
   /// @setup
   void reset(const Eigen::Ref<const Eigen::VectorXd>& q,
              const Eigen::Ref<const Eigen::VectorXd>& qd) override;
-  /// One MuJoCo step of length dt under generalized forces τ. After MuJoCo
-  /// reset its data (a bad state), q and q̇ are NaN and step() does nothing
-  /// until reset().
-  /// @param tau  generalized forces, size n (Nm or N).
-  /// @param dt   the step, s (> 0); becomes MuJoCo's time step.
-  /// @return false, with nothing computed, for a τ not of size n.
-  /// @pre dt > 0.
-  /// @realtime (MuJoCo works in the arena of its preallocated data.)
+  /// As Plant::step(): one MuJoCo step, dt becoming MuJoCo's time step. After
+  /// MuJoCo reset its data (a bad state), q and q̇ are NaN and step() does
+  /// nothing until reset(). @realtime (MuJoCo works in the arena of its
+  /// preallocated data.)
   bool step(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt) override;
   const Eigen::VectorXd& q() const override { return q_; }
   const Eigen::VectorXd& qd() const override { return qd_; }

@@ -61,12 +61,8 @@ class EulerTask final : public Task {
   std::string type() const override { return "euler"; }
   std::unique_ptr<Task> clone() const override;
   void update(const RobotModel& model, double t) override;
-  /// out_k = wrap(x_k − x_d,k) to (−π, π] for each of the three angles.
-  /// @param x    angles, size 3 (rad).
-  /// @param xd   desired angles, size 3 (rad).
-  /// @param out  output, size 3 (rad).
-  /// @pre All three have size 3 (not checked).
-  /// @realtime
+  /// As Task::difference(), for angles (rad): out_k = wrap(x_k − x_d,k) to
+  /// (−π, π] for each of the three. @realtime
   void difference(const Eigen::Ref<const Eigen::VectorXd>& x,
                   const Eigen::Ref<const Eigen::VectorXd>& xd,
                   Eigen::Ref<Eigen::VectorXd> out) const override;

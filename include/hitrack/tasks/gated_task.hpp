@@ -125,12 +125,8 @@ class GatedTask final : public Task {
   /// @realtime As long as the inner task, the signal task, the reference and
   ///           the rule are (those of this library are).
   void update(const RobotModel& model, double t) override;
-  /// 0 while gated off; the inner task's x ⊖ x_d while on.
-  /// @param x    task value, size m_i.
-  /// @param xd   desired value, size m_i.
-  /// @param out  output, size m_i.
-  /// @pre All three have size m_i (not checked).
-  /// @realtime
+  /// As Task::difference(): 0 while gated off; the inner task's x ⊖ x_d while
+  /// on. @realtime
   void difference(const Eigen::Ref<const Eigen::VectorXd>& x,
                   const Eigen::Ref<const Eigen::VectorXd>& xd,
                   Eigen::Ref<Eigen::VectorXd> out) const override;
