@@ -9,7 +9,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <optional>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -58,125 +61,135 @@ inline std::string write_temp(const std::string& name, const std::string& text) 
   return path;
 }
 
+/// An <origin>: xyz and rpy as URDF text, rpy left out where empty.
+struct UrdfOrigin {
+  std::string xyz, rpy;
+};
+
+/// A link's <inertial>: its frame, the mass and "ixx iyy izz ixy ixz iyz".
+struct UrdfInertial {
+  UrdfOrigin origin;
+  std::string mass, inertia;
+};
+
+/// A joint of a test URDF and the child link it carries. A fixed joint has no
+/// axis; an empty limit ("lower upper effort velocity") leaves <limit> out; a
+/// child without an inertial is a bare link.
+struct UrdfJoint {
+  std::string name, type, parent, child;
+  UrdfOrigin origin;
+  std::string axis, limit;
+  std::optional<UrdfInertial> inertial;
+
+  static UrdfJoint moving(const std::string& name, const std::string& type,
+                          const std::string& parent, const std::string& child,
+                          const UrdfOrigin& origin, const std::string& axis,
+                          const std::string& limit, const UrdfInertial& inertial) {
+    return {name, type, parent, child, origin, axis, limit, inertial};
+  }
+  static UrdfJoint fixed(const std::string& name, const std::string& parent,
+                         const std::string& child, const UrdfOrigin& origin,
+                         const std::optional<UrdfInertial>& inertial = std::nullopt) {
+    return {name, "fixed", parent, child, origin, "", "", inertial};
+  }
+};
+
+/// The URDF text of the robot `name`: `root`, then each joint followed by its
+/// child link, one element a line or two; `head` (e.g. a <mujoco> block) goes
+/// before the root link.
+inline std::string chain_urdf(const std::string& name, const std::string& root,
+                              const std::vector<UrdfJoint>& joints, const std::string& head = "") {
+  const auto origin = [](const UrdfOrigin& o) {
+    return "<origin xyz=\"" + o.xyz + "\"" + (o.rpy.empty() ? "" : " rpy=\"" + o.rpy + "\"") + "/>";
+  };
+  // `keys` paired with the whitespace-separated `values`, as XML attributes
+  const auto attributes = [](const std::vector<std::string>& keys, const std::string& values) {
+    std::istringstream in(values);
+    std::string out, value;
+    for (const std::string& key : keys) {
+      in >> value;
+      out += " " + key + "=\"" + value + "\"";
+    }
+    return out;
+  };
+  std::string xml = "<?xml version=\"1.0\"?>\n<robot name=\"" + name + "\">\n" + head;
+  xml += "  <link name=\"" + root + "\"/>\n";
+  for (const UrdfJoint& j : joints) {
+    xml += "  <joint name=\"" + j.name + "\" type=\"" + j.type + "\">\n";
+    xml += "    <parent link=\"" + j.parent + "\"/><child link=\"" + j.child + "\"/>";
+    if (j.type == "fixed") {
+      xml += origin(j.origin) + "\n";
+    } else {
+      xml += "\n    " + origin(j.origin) + "<axis xyz=\"" + j.axis + "\"/>\n";
+      if (!j.limit.empty())
+        xml +=
+            "    <limit" + attributes({"lower", "upper", "effort", "velocity"}, j.limit) + "/>\n";
+    }
+    xml += "  </joint>\n";
+    if (!j.inertial) {
+      xml += "  <link name=\"" + j.child + "\"/>\n";
+      continue;
+    }
+    const UrdfInertial& i = *j.inertial;
+    xml += "  <link name=\"" + j.child + "\">\n";
+    xml += "    <inertial>" + origin(i.origin) + "<mass value=\"" + i.mass + "\"/>\n";
+    xml += "      <inertia" + attributes({"ixx", "iyy", "izz", "ixy", "ixz", "iyz"}, i.inertia) +
+           "/></inertial>\n";
+    xml += "  </link>\n";
+  }
+  return xml + "</robot>\n";
+}
+
 // A three-joint test robot with what the project's files lack: a prismatic
 // joint, joint origins with general rpy, an inertial frame rotated against its
 // link, a fixed off-chain sensor link with mass, a fixed link in the middle of
 // the chain and a link beyond the tip.
-inline const char* const kRprUrdf = R"(<?xml version="1.0"?>
-<robot name="rpr">
-  <link name="base"/>
-  <joint name="j1" type="revolute">
-    <parent link="base"/><child link="a"/>
-    <origin xyz="0.1 -0.05 0.3" rpy="0.3 -0.2 0.7"/><axis xyz="0 0.6 0.8"/>
-    <limit lower="-2" upper="2" effort="50" velocity="2"/>
-  </joint>
-  <link name="a">
-    <inertial><origin xyz="0.05 0.1 0.2" rpy="0.4 0.1 -0.3"/><mass value="2.5"/>
-      <inertia ixx="0.03" iyy="0.05" izz="0.04" ixy="0.002" ixz="-0.001" iyz="0.003"/></inertial>
-  </link>
-  <joint name="j2" type="prismatic">
-    <parent link="a"/><child link="b"/>
-    <origin xyz="0 0.2 0.25" rpy="-0.5 0.2 0.1"/><axis xyz="1 0 0"/>
-    <limit lower="-0.3" upper="0.4" effort="200" velocity="1"/>
-  </joint>
-  <link name="b">
-    <inertial><origin xyz="0.1 0 0.05" rpy="0 0 0"/><mass value="1.5"/>
-      <inertia ixx="0.01" iyy="0.02" izz="0.015" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="sensor_mount" type="fixed">
-    <parent link="b"/><child link="sensor"/><origin xyz="0.05 0.05 0.1" rpy="1.0 0 0.5"/>
-  </joint>
-  <link name="sensor">
-    <inertial><origin xyz="0.01 0 0" rpy="0 0 0"/><mass value="0.4"/>
-      <inertia ixx="0.001" iyy="0.002" izz="0.0015" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="b_to_c" type="fixed">
-    <parent link="b"/><child link="c"/><origin xyz="0.2 0 0" rpy="0 0.3 0"/>
-  </joint>
-  <link name="c"/>
-  <joint name="j3" type="continuous">
-    <parent link="c"/><child link="d"/>
-    <origin xyz="0 0 0.1" rpy="0.2 0.1 0"/><axis xyz="0 0 1"/>
-  </joint>
-  <link name="d">
-    <inertial><origin xyz="0 0.05 0.1" rpy="0.2 0 0"/><mass value="0.8"/>
-      <inertia ixx="0.004" iyy="0.005" izz="0.003" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="tool" type="fixed">
-    <parent link="d"/><child link="ee"/><origin xyz="0 0 0.15" rpy="0 0 0"/>
-  </joint>
-  <link name="ee"/>
-  <joint name="beyond" type="fixed">
-    <parent link="ee"/><child link="marker"/><origin xyz="0.02 0 0" rpy="0 0 0"/>
-  </joint>
-  <link name="marker"/>
-</robot>
-)";
+inline const std::string kRprUrdf = chain_urdf(
+    "rpr", "base",
+    {UrdfJoint::moving(
+         "j1", "revolute", "base", "a", {"0.1 -0.05 0.3", "0.3 -0.2 0.7"}, "0 0.6 0.8", "-2 2 50 2",
+         {{"0.05 0.1 0.2", "0.4 0.1 -0.3"}, "2.5", "0.03 0.05 0.04 0.002 -0.001 0.003"}),
+     UrdfJoint::moving("j2", "prismatic", "a", "b", {"0 0.2 0.25", "-0.5 0.2 0.1"}, "1 0 0",
+                       "-0.3 0.4 200 1", {{"0.1 0 0.05", "0 0 0"}, "1.5", "0.01 0.02 0.015 0 0 0"}),
+     UrdfJoint::fixed("sensor_mount", "b", "sensor", {"0.05 0.05 0.1", "1.0 0 0.5"},
+                      UrdfInertial{{"0.01 0 0", "0 0 0"}, "0.4", "0.001 0.002 0.0015 0 0 0"}),
+     UrdfJoint::fixed("b_to_c", "b", "c", {"0.2 0 0", "0 0.3 0"}),
+     UrdfJoint::moving("j3", "continuous", "c", "d", {"0 0 0.1", "0.2 0.1 0"}, "0 0 1", "",
+                       {{"0 0.05 0.1", "0.2 0 0"}, "0.8", "0.004 0.005 0.003 0 0 0"}),
+     UrdfJoint::fixed("tool", "d", "ee", {"0 0 0.15", "0 0 0"}),
+     UrdfJoint::fixed("beyond", "ee", "marker", {"0.02 0 0", "0 0 0"})});
 
 // A test chain with what the project's robots lack: a fixed link between the
 // base and the first joint, a prismatic joint, general rpy on joint and
 // inertial origins, non-axis-aligned joint axes, a massive fixed link in the
 // middle of the chain, a massive off-chain sensor, and a link beyond the tip.
-inline const char* const kMixedUrdf = R"(<?xml version="1.0"?>
-<robot name="mixed">
-  <link name="base"/>
-  <joint name="pedestal_mount" type="fixed">
-    <parent link="base"/><child link="pedestal"/><origin xyz="0.02 0.01 0.15" rpy="0 0 0.4"/>
-  </joint>
-  <link name="pedestal">
-    <inertial><origin xyz="0 0 0.05"/><mass value="4.0"/>
-      <inertia ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="shoulder" type="revolute">
-    <parent link="pedestal"/><child link="upper"/>
-    <origin xyz="0.05 -0.03 0.2" rpy="0.2 -0.3 0.6"/><axis xyz="0.3 0.4 0.866"/>
-    <limit lower="-2.5" upper="2.5" effort="80" velocity="2"/>
-  </joint>
-  <link name="upper">
-    <inertial><origin xyz="0.04 0.12 0.18" rpy="0.3 0.2 -0.4"/><mass value="2.2"/>
-      <inertia ixx="0.031" iyy="0.048" izz="0.037" ixy="0.003" ixz="-0.002" iyz="0.004"/></inertial>
-  </link>
-  <joint name="slide" type="prismatic">
-    <parent link="upper"/><child link="carriage"/>
-    <origin xyz="0.01 0.22 0.3" rpy="-0.4 0.25 0.15"/><axis xyz="0.8 0 0.6"/>
-    <limit lower="-0.25" upper="0.35" effort="300" velocity="1"/>
-  </joint>
-  <link name="carriage">
-    <inertial><origin xyz="0.08 0.01 0.04" rpy="0.1 0 0"/><mass value="1.3"/>
-      <inertia ixx="0.012" iyy="0.021" izz="0.016" ixy="0.001" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="camera_mount" type="fixed">
-    <parent link="carriage"/><child link="camera"/><origin xyz="0.04 0.06 0.09" rpy="0.9 0.1 0.4"/>
-  </joint>
-  <link name="camera">
-    <inertial><origin xyz="0.015 0 0.01" rpy="0 0.3 0"/><mass value="0.35"/>
-      <inertia ixx="0.0012" iyy="0.0018" izz="0.0016" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="spacer_mount" type="fixed">
-    <parent link="carriage"/><child link="spacer"/><origin xyz="0.18 0 0.02" rpy="0 0.35 0"/>
-  </joint>
-  <link name="spacer">
-    <inertial><origin xyz="0.03 0 0"/><mass value="0.5"/>
-      <inertia ixx="0.001" iyy="0.002" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="wrist" type="continuous">
-    <parent link="spacer"/><child link="hand"/>
-    <origin xyz="0.06 0.01 0.12" rpy="0.15 0.1 -0.2"/><axis xyz="0 1 0"/>
-  </joint>
-  <link name="hand">
-    <inertial><origin xyz="0.01 0.04 0.09" rpy="0.25 0 0.1"/><mass value="0.9"/>
-      <inertia ixx="0.0045" iyy="0.0052" izz="0.0031" ixy="0.0002" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="flange" type="fixed">
-    <parent link="hand"/><child link="ee"/><origin xyz="0 0.02 0.16" rpy="0 0 0.3"/>
-  </joint>
-  <link name="ee"/>
-  <joint name="tcp_offset" type="fixed">
-    <parent link="ee"/><child link="tcp"/><origin xyz="0.01 0 0.03"/>
-  </joint>
-  <link name="tcp"/>
-</robot>
-)";
+inline const std::string kMixedUrdf = chain_urdf(
+    "mixed", "base",
+    {UrdfJoint::fixed("pedestal_mount", "base", "pedestal", {"0.02 0.01 0.15", "0 0 0.4"},
+                      UrdfInertial{{"0 0 0.05", ""}, "4.0", "0.02 0.02 0.01 0 0 0"}),
+     UrdfJoint::moving(
+         "shoulder", "revolute", "pedestal", "upper", {"0.05 -0.03 0.2", "0.2 -0.3 0.6"},
+         "0.3 0.4 0.866", "-2.5 2.5 80 2",
+         {{"0.04 0.12 0.18", "0.3 0.2 -0.4"}, "2.2", "0.031 0.048 0.037 0.003 -0.002 0.004"}),
+     UrdfJoint::moving("slide", "prismatic", "upper", "carriage",
+                       {"0.01 0.22 0.3", "-0.4 0.25 0.15"}, "0.8 0 0.6", "-0.25 0.35 300 1",
+                       {{"0.08 0.01 0.04", "0.1 0 0"}, "1.3", "0.012 0.021 0.016 0.001 0 0"}),
+     UrdfJoint::fixed(
+         "camera_mount", "carriage", "camera", {"0.04 0.06 0.09", "0.9 0.1 0.4"},
+         UrdfInertial{{"0.015 0 0.01", "0 0.3 0"}, "0.35", "0.0012 0.0018 0.0016 0 0 0"}),
+     UrdfJoint::fixed("spacer_mount", "carriage", "spacer", {"0.18 0 0.02", "0 0.35 0"},
+                      UrdfInertial{{"0.03 0 0", ""}, "0.5", "0.001 0.002 0.002 0 0 0"}),
+     UrdfJoint::moving(
+         "wrist", "continuous", "spacer", "hand", {"0.06 0.01 0.12", "0.15 0.1 -0.2"}, "0 1 0", "",
+         {{"0.01 0.04 0.09", "0.25 0 0.1"}, "0.9", "0.0045 0.0052 0.0031 0.0002 0 0"}),
+     UrdfJoint::fixed("flange", "hand", "ee", {"0 0.02 0.16", "0 0 0.3"}),
+     UrdfJoint::fixed("tcp_offset", "ee", "tcp", {"0.01 0 0.03", ""})});
+
+/// The text of the file at `path` (empty if it cannot be read).
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
 
 /// `xml` with the first `from` replaced by `to`, for the bad-input cases; fails
 /// the test if `from` is not there (the case would test nothing).

@@ -22,11 +22,6 @@ using test::expect_message;
 using test::robot_path;
 using test::write_temp;
 
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 struct CliResult {
   int exit_code = -1;
   std::string out, err;
@@ -43,7 +38,7 @@ CliResult run_cli(const std::string& args) {
   while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
   const int status = pclose(pipe);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = read(err_path);
+  r.err = test::read_file(err_path);
   return r;
 }
 
@@ -52,30 +47,15 @@ const char* kQuantities[] = {"M", "bias", "gravity", "tip_pose", "tip_jacobian"}
 // A two-joint arm whose link2 inertia violates the triangle inequality, with a
 // <mujoco> block asking MuJoCo to "balance" it: MuJoCo then simulates another
 // inertia than the URDF states, which is what model-check must catch.
-const char* kBalancedUrdf = R"(<?xml version="1.0"?>
-<robot name="balanced">
-  <mujoco><compiler balanceinertia="true"/></mujoco>
-  <link name="base"/>
-  <joint name="joint1" type="revolute">
-    <parent link="base"/><child link="link1"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
-    <limit lower="-2" upper="2" effort="10" velocity="1"/>
-  </joint>
-  <link name="link1">
-    <inertial><origin xyz="0 0.1 0.2"/><mass value="2"/>
-      <inertia ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="joint2" type="revolute">
-    <parent link="link1"/><child link="link2"/><origin xyz="0 0 0.4" rpy="1.5707963267948966 0 0"/>
-    <axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="10" velocity="1"/>
-  </joint>
-  <link name="link2">
-    <inertial><origin xyz="0.2 0 0"/><mass value="1"/>
-      <inertia ixx="0.001" iyy="0.002" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="tool" type="fixed"><parent link="link2"/><child link="ee"/><origin xyz="0.4 0 0"/></joint>
-  <link name="ee"/>
-</robot>
-)";
+const std::string kBalancedUrdf = test::chain_urdf(
+    "balanced", "base",
+    {test::UrdfJoint::moving("joint1", "revolute", "base", "link1", {"0 0 0.1", ""}, "0 0 1",
+                             "-2 2 10 1", {{"0 0.1 0.2", ""}, "2", "0.02 0.02 0.01 0 0 0"}),
+     test::UrdfJoint::moving("joint2", "revolute", "link1", "link2",
+                             {"0 0 0.4", "1.5707963267948966 0 0"}, "0 0 1", "-2 2 10 1",
+                             {{"0.2 0 0", ""}, "1", "0.001 0.002 0.01 0 0 0"}),
+     test::UrdfJoint::fixed("tool", "link2", "ee", {"0.4 0 0", ""})},
+    "  <mujoco><compiler balanceinertia=\"true\"/></mujoco>\n");
 
 class ProjectRobot : public ::testing::TestWithParam<std::string> {};
 INSTANTIATE_TEST_SUITE_P(Robots, ProjectRobot, ::testing::Values("iiwa14", "panda", "planar2r"));

@@ -19,13 +19,9 @@ namespace {
 
 using test::expect_message;
 using test::max_abs;
+using test::read_file;
 using test::robot_path;
 using test::write_temp;
-
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 
 // A torque that changes every step, the same for both plants.
 Eigen::VectorXd torque(int n, int step) {
@@ -117,7 +113,7 @@ TEST(MujocoPlant, StateIsInTheModelsJointOrder) {
 }
 
 TEST(MujocoPlant, JointDampingAndFrictionOnlyWhenAsked) {
-  std::string text = read(robot_path("planar2r"));
+  std::string text = read_file(robot_path("planar2r"));
   const std::string axis = "<axis xyz=\"0 0 1\"/>";
   text.replace(text.find(axis), axis.size(), axis + "<dynamics damping=\"2.0\" friction=\"0.5\"/>");
   const std::string path = write_temp("damped_planar2r.urdf", text);
@@ -202,7 +198,7 @@ TEST(MujocoPlant, BadInputNamesWhatIsWrong) {
 
 // ---------------------------------------------------------------- what MuJoCo reads
 TEST(UrdfForMujoco, AddsTheCompilerSettingsAndDropsGeometry) {
-  const std::string text = urdf_for_mujoco(read(robot_path("iiwa14")), {}, "iiwa14.urdf");
+  const std::string text = urdf_for_mujoco(read_file(robot_path("iiwa14")), {}, "iiwa14.urdf");
   EXPECT_NE(text.find("<mujoco><compiler fusestatic=\"false\" discardvisual=\"true\" "
                       "inertiafromgeom=\"false\" balanceinertia=\"false\"/></mujoco>"),
             std::string::npos);

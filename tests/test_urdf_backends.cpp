@@ -288,8 +288,7 @@ TYPED_TEST(EachRobot, CloneComputesTheSameAndIsIndependent) {
 // A bad-input case: a URDF, one edit of it, the source name and what the
 // message must say.
 struct BadCase {
-  const char* urdf;
-  std::string from, to, source;
+  std::string urdf, from, to, source;
   std::vector<std::string> parts;
 };
 
