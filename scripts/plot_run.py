@@ -74,22 +74,30 @@ def task_label(task):
     return "%s (%s, %d)" % (task["name"], task["type"], task["dim"])
 
 
-def plot_errors(log, summary, out):
+def plot_log_norms(t, curves, floor, summary, path, title, ylabel=None):
+    """Norms over time on a log scale, one curve per (values, label), values
+    below `floor` drawn at it (zeros cannot be drawn on a log scale)."""
     fig, ax = plt.subplots(figsize=FIGSIZE)
-    t = log["t"]
-    for i, task in enumerate(summary["tasks"], start=1):
-        e = log["task%d.error" % i]
-        # zeros cannot be drawn on a log scale; 1e-16 is below any meaningful error
-        ax.semilogy(t, np.maximum(e, 1e-16), label=task_label(task))
+    for values, label in curves:
+        ax.semilogy(t, np.maximum(values, floor), label=label)
     ax.set_xlabel("t [s]")
-    ax.set_ylabel(r"$\|\tilde{x}_i\|$")
-    ax.set_title(title_of(summary), fontsize=10)
+    if ylabel is not None:
+        ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     mark_stop(ax, summary)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "errors.png"), dpi=DPI)
+    fig.savefig(path, dpi=DPI)
     plt.close(fig)
+
+
+def plot_errors(log, summary, out):
+    curves = [(log["task%d.error" % i], task_label(task))
+              for i, task in enumerate(summary["tasks"], start=1)]
+    # 1e-16 is below any meaningful error
+    plot_log_norms(log["t"], curves, 1e-16, summary, os.path.join(out, "errors.png"),
+                   title_of(summary), ylabel=r"$\|\tilde{x}_i\|$")
 
 
 def plot_torques(log, summary, out):
@@ -252,21 +260,14 @@ def plot_fig6_charts(log, summary, out):
 
 def plot_fig7_errors(log, summary, out):
     """Fig. 7: the chart-free error norms."""
-    t = log["t"]
-    fig, ax = plt.subplots(figsize=FIGSIZE)
+    curves = []
     for name, label in (("e_O", r"$e_O$ (quaternion vector part)"), ("e_p", r"$e_p$ [m]"),
                         ("e_q", r"$e_q$ [rad]")):
         values = log.get(name)
         if values is not None and np.isfinite(values).any():
-            ax.semilogy(t, np.maximum(values, 1e-12), label=label)
-    ax.set_xlabel("t [s]")
-    ax.set_title("orientation, position and configuration errors", fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    mark_stop(ax, summary)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "fig7_errors.png"), dpi=DPI)
-    plt.close(fig)
+            curves.append((values, label))
+    plot_log_norms(log["t"], curves, 1e-12, summary, os.path.join(out, "fig7_errors.png"),
+                   "orientation, position and configuration errors")
 
 
 def plot_path3d(log, summary, out):
