@@ -36,11 +36,6 @@ inline Eigen::VectorXd random_joint_positions(std::mt19937& rng, const RobotMode
   return q;
 }
 
-/// The axial vector of the skew-symmetric part of s.
-inline Eigen::Vector3d vee(const Eigen::Matrix3d& s) {
-  return 0.5 * Eigen::Vector3d(s(2, 1) - s(1, 2), s(0, 2) - s(2, 0), s(1, 0) - s(0, 1));
-}
-
 /// robots/<name>.urdf of the source tree.
 inline std::string robot_path(const std::string& name) {
   return std::string(HITRACK_SOURCE_DIR) + "/robots/" + name + ".urdf";

@@ -21,12 +21,15 @@
 #include "hitrack/tasks/gate_rules.hpp"
 #include "hitrack/tasks/gated_task.hpp"
 #include "spatial_chain_fixture.hpp"
+#include "test_support.hpp"
 
 namespace hitrack {
 namespace {
 
 using fixtures::SpatialChain;
 using fixtures::SpatialJoint;
+using test::random_rotation;
+using test::vee;
 constexpr double kPi = 3.14159265358979323846;
 
 Eigen::VectorXd random_vector(int n, double scale, std::mt19937& rng) {
@@ -34,16 +37,6 @@ Eigen::VectorXd random_vector(int n, double scale, std::mt19937& rng) {
   Eigen::VectorXd v(n);
   for (int i = 0; i < n; ++i) v(i) = u(rng);
   return v;
-}
-
-Eigen::Matrix3d random_rotation(std::mt19937& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  return Eigen::Quaterniond(Eigen::Vector4d(n(rng), n(rng), n(rng), n(rng)).normalized())
-      .toRotationMatrix();
-}
-
-Eigen::Vector3d vee(const Eigen::Matrix3d& S) {
-  return 0.5 * Eigen::Vector3d(S(2, 1) - S(1, 2), S(0, 2) - S(2, 0), S(1, 0) - S(0, 1));
 }
 
 // x(q) through the task's own difference (so angles wrap), J and J̇ at (q, q̇).

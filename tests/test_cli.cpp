@@ -15,6 +15,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "test_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -76,6 +78,14 @@ class Cli : public ::testing::Test {
     return r;
   }
 
+  // Runs the scenario file `scenario` into the folder `out` without plots,
+  // with the further options `options`.
+  CliResult run_into(const fs::path& scenario, const fs::path& out,
+                     const std::string& options = "") {
+    return run("run " + shell_word(scenario) + " --out " + shell_word(out) + " --no-plots" +
+               options);
+  }
+
   // Entries of the work folder (where outputs go), to see that nothing is left behind.
   std::vector<std::string> work_entries() const {
     std::vector<std::string> names;
@@ -87,12 +97,7 @@ class Cli : public ::testing::Test {
   fs::path dir_;
 };
 
-const std::string kShort = R"(robot:
-  planar:
-    links:
-      - {length: 0.5, mass: 3.0, com: 0.25, inertia: 0.0625}
-      - {length: 0.5, mass: 2.0, com: 0.25, inertia: 0.041666666666666664}
-trajectories:
+const std::string kShort = hitrack::test::fig4_arm_yaml() + R"(trajectories:
   qd: {times: [0, 0.5], waypoints: [[-0.1, 1.2], [0.1, 0.8]]}
 stack:
   - {name: ee, type: position, frame: ee, components: [x, y], reference: {mapped: qd}}
@@ -103,21 +108,13 @@ simulation: {duration: 0.3}
 
 TEST_F(Cli, RunWritesLogAndSummary) {
   const fs::path out = dir_ / "work" / "fig4d";
-  const CliResult r = run("run " + shell_word(kSource + "/scenarios/fig4d.yaml") + " --out " +
-                          shell_word(out) + " --no-plots");
+  const CliResult r = run_into(kSource + "/scenarios/fig4d.yaml", out);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("fig4d"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("completed 5501 steps"), std::string::npos) << r.out;
 
   const nlohmann::json s = read_json(out / "summary.json");
-  EXPECT_EQ(s["scenario"], "fig4d");
-  EXPECT_EQ(s["controller"], "hierarchical");
-  EXPECT_EQ(s["law"], "decoupled");
-  EXPECT_EQ(s["plant"], "model");
-  EXPECT_EQ(s["completed"], true);
-  EXPECT_TRUE(s["diverged_at"].is_null());
-  EXPECT_TRUE(s["stop_reason"].is_null());
-  EXPECT_DOUBLE_EQ(s["dt"].get<double>(), 0.001);
+  hitrack::test::expect_completed_run_summary(s, "fig4d");
   EXPECT_EQ(s["steps"], 5501);
   EXPECT_GT(s["max_abs_tau"].get<double>(), 0.0);
   ASSERT_EQ(s["tasks"].size(), 2u);
@@ -141,8 +138,7 @@ TEST_F(Cli, RunWritesLogAndSummary) {
 
 TEST_F(Cli, RunThatStopsEarlyExits1WithItsOutputs) {
   const fs::path out = dir_ / "work" / "fig4b";
-  const CliResult r = run("run " + shell_word(kSource + "/scenarios/fig4b.yaml") + " --out " +
-                          shell_word(out) + " --no-plots");
+  const CliResult r = run_into(kSource + "/scenarios/fig4b.yaml", out);
   EXPECT_EQ(r.code, 1) << r.out << r.err;
   EXPECT_NE(r.out.find("stopped early"), std::string::npos) << r.out;
   const nlohmann::json s = read_json(out / "summary.json");
@@ -178,19 +174,16 @@ TEST_F(Cli, BadScenarioExits2AndCreatesNothing) {
 TEST_F(Cli, ControllerOverride) {
   const fs::path out = dir_ / "work" / "result";
   // the [13] baseline needs m = n; fig4d has m = 4
-  CliResult r = run("run " + shell_word(kSource + "/scenarios/fig4d.yaml") + " --out " +
-                    shell_word(out) + " --no-plots --controller dietrich_ott");
+  CliResult r = run_into(kSource + "/scenarios/fig4d.yaml", out, " --controller dietrich_ott");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("cannot build controller 'dietrich_ott'"), std::string::npos) << r.err;
   EXPECT_TRUE(work_entries().empty());
   write(dir_ / "short.yaml", kShort);
-  r = run("run " + shell_word(dir_ / "short.yaml") + " --out " + shell_word(out) +
-          " --no-plots --controller nonsense");
+  r = run_into(dir_ / "short.yaml", out, " --controller nonsense");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown controller 'nonsense'"), std::string::npos) << r.err;
   // the proposed controller on the baseline's scenario
-  r = run("run " + shell_word(kSource + "/scenarios/fig4b.yaml") + " --out " + shell_word(out) +
-          " --no-plots --controller hierarchical");
+  r = run_into(kSource + "/scenarios/fig4b.yaml", out, " --controller hierarchical");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(read_json(out / "summary.json")["controller"], "hierarchical");
 }
@@ -198,8 +191,7 @@ TEST_F(Cli, ControllerOverride) {
 TEST_F(Cli, AnUnrelatedOutputFolderIsLeftAlone) {
   write(dir_ / "short.yaml", kShort);
   write(dir_ / "work" / "mine" / "notes.txt", "keep");
-  const CliResult r = run("run " + shell_word(dir_ / "short.yaml") + " --out " +
-                          shell_word(dir_ / "work" / "mine") + " --no-plots");
+  const CliResult r = run_into(dir_ / "short.yaml", dir_ / "work" / "mine");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("does not look like an earlier result"), std::string::npos) << r.err;
   EXPECT_EQ(read_text(dir_ / "work" / "mine" / "notes.txt"), "keep");
@@ -209,13 +201,9 @@ TEST_F(Cli, AnUnrelatedOutputFolderIsLeftAlone) {
 TEST_F(Cli, ARerunReplacesTheEarlierResult) {
   write(dir_ / "short.yaml", kShort);
   const fs::path out = dir_ / "work" / "short";
-  ASSERT_EQ(
-      run("run " + shell_word(dir_ / "short.yaml") + " --out " + shell_word(out) + " --no-plots")
-          .code,
-      0);
+  ASSERT_EQ(run_into(dir_ / "short.yaml", out).code, 0);
   write(out / "stale.txt", "from before");
-  const CliResult r =
-      run("run " + shell_word(dir_ / "short.yaml") + " --out " + shell_word(out) + " --no-plots");
+  const CliResult r = run_into(dir_ / "short.yaml", out);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_FALSE(fs::exists(out / "stale.txt"));
   EXPECT_TRUE(fs::exists(out / "summary.json"));

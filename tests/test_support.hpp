@@ -1,15 +1,21 @@
 #pragma once
-// Shared helpers of the test suite: random planar arms and stacks, and central
-// differences along the motion (q, t) ↦ (q + h q̇, t + h).
+// Shared helpers of the test suite: random planar arms and stacks, random
+// rotations, central differences along the motion (q, t) ↦ (q + h q̇, t + h),
+// and the Fig. 4 arm and run summaries as the scenario files and the recorder
+// write them.
 
 #include <functional>
 #include <memory>
 #include <numeric>
 #include <random>
+#include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
 
 #include "hitrack/control/controller.hpp"
 #include "hitrack/model/planar_arm.hpp"
@@ -32,6 +38,19 @@ inline Eigen::MatrixXd random_matrix(std::mt19937& rng, int r, int c) {
   for (int i = 0; i < r; ++i)
     for (int j = 0; j < c; ++j) A(i, j) = g(rng);
   return A;
+}
+
+/// A rotation drawn uniformly (a normalised Gaussian quaternion).
+inline Eigen::Matrix3d random_rotation(std::mt19937& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  return Eigen::Quaterniond(Eigen::Vector4d(n(rng), n(rng), n(rng), n(rng)).normalized())
+      .toRotationMatrix();
+}
+
+/// The axial vector of the skew-symmetric part of s (a = vee(S) for a
+/// skew-symmetric S).
+inline Eigen::Vector3d vee(const Eigen::Matrix3d& s) {
+  return 0.5 * Eigen::Vector3d(s(2, 1) - s(1, 2), s(0, 2) - s(2, 0), s(1, 0) - s(0, 1));
 }
 
 /// A planar arm with n links of random but physical parameters.
@@ -57,6 +76,29 @@ inline std::shared_ptr<PlanarArm> fig4_arm() {
   PlanarArmParameters p;
   p.links = {PlanarLink{0.5, 3.0, 0.25, 0.0, 0.0625}, PlanarLink{0.5, 2.0, 0.25, 0.0, 2.0 / 48.0}};
   return std::make_shared<PlanarArm>(p);
+}
+
+/// The arm of fig4_arm() as the `robot:` section of a scenario file.
+inline std::string fig4_arm_yaml() {
+  return "robot:\n"
+         "  planar:\n"
+         "    links:\n"
+         "      - {length: 0.5, mass: 3.0, com: 0.25, inertia: 0.0625}\n"
+         "      - {length: 0.5, mass: 2.0, com: 0.25, inertia: 0.041666666666666664}\n";
+}
+
+/// Expects the summary.json `s` to be that of a completed run of `scenario`
+/// with the hierarchical controller, the decoupled law and the model plant at
+/// dt = 1 ms.
+inline void expect_completed_run_summary(const nlohmann::json& s, const std::string& scenario) {
+  EXPECT_EQ(s["scenario"], scenario);
+  EXPECT_EQ(s["controller"], "hierarchical");
+  EXPECT_EQ(s["law"], "decoupled");
+  EXPECT_EQ(s["plant"], "model");
+  EXPECT_EQ(s["completed"], true);
+  EXPECT_TRUE(s["diverged_at"].is_null());
+  EXPECT_TRUE(s["stop_reason"].is_null());
+  EXPECT_DOUBLE_EQ(s["dt"].get<double>(), 0.001);
 }
 
 /// Central difference of a matrix-valued function of (q, t) along (q̇, 1).
