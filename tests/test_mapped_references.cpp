@@ -284,14 +284,22 @@ TEST(MappedJointTrajectory, CacheGivesTheValuesOfTheRequestedTimeForTThenTPrimeT
   EXPECT_EQ(expected_evaluations, 3);
 }
 
+// The iiwa 14 on the joint trajectory q_d, a tip position task and its
+// reference mapped from q_d through one shared evaluation.
+struct IiwaTipReference {
+  NativeModel model{robot_path("iiwa14"), "base", "ee"};
+  const std::shared_ptr<Reference> q_d = iiwa_joint_trajectory();
+  PositionTask tip{"tip", model, "ee"};
+  std::shared_ptr<MappedJointTrajectory> shared =
+      std::make_shared<MappedJointTrajectory>(model, q_d);
+  TaskMappedReference tip_reference{shared, model, tip};
+};
+
 // A frame first requested by a task added after an evaluation is computed at
 // that same t (adding a task invalidates the cache).
 TEST(MappedJointTrajectory, AFrameRequestedAfterAnEvaluationIsComputedAtTheCachedTime) {
-  NativeModel model(robot_path("iiwa14"), "base", "ee");
-  const std::shared_ptr<Reference> q_d = iiwa_joint_trajectory();
-  PositionTask tip("tip", model, "ee");
-  auto shared = std::make_shared<MappedJointTrajectory>(model, q_d);
-  TaskMappedReference tip_reference(shared, model, tip);
+  IiwaTipReference setup;
+  auto& [model, q_d, tip, shared, tip_reference] = setup;
   const double t = 0.5;
   evaluate(tip_reference, t);
   ASSERT_FALSE(shared->model().frame_requested(model.find_frame("link4")));
@@ -309,11 +317,8 @@ TEST(MappedJointTrajectory, AFrameRequestedAfterAnEvaluationIsComputedAtTheCache
 // Frames added to the model after the shared copy was taken: the copy is
 // retaken, earlier tasks keep their frames.
 TEST(MappedJointTrajectory, TakesFramesAddedToTheModelAfterItWasMade) {
-  NativeModel model(robot_path("iiwa14"), "base", "ee");
-  const std::shared_ptr<Reference> q_d = iiwa_joint_trajectory();
-  PositionTask tip("tip", model, "ee");
-  auto shared = std::make_shared<MappedJointTrajectory>(model, q_d);
-  TaskMappedReference tip_reference(shared, model, tip);
+  IiwaTipReference setup;
+  auto& [model, q_d, tip, shared, tip_reference] = setup;
 
   Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
   offset.translation() = Eigen::Vector3d(0.0, 0.1, 0.05);
@@ -430,13 +435,7 @@ TEST(MappedJointTrajectory, EvaluationAllocatesNothing) {
 // References mapped from one named trajectory share one evaluation of it; an
 // inline joint trajectory has its own.
 TEST(MappedJointTrajectory, ScenarioReferencesMappedFromOneTrajectoryShareItsEvaluation) {
-  const std::string yaml = R"(
-robot:
-  planar:
-    links:
-      - {length: 0.5, mass: 3.0, com: 0.25, inertia: 0.0625}
-      - {length: 0.5, mass: 2.0, com: 0.25, inertia: 0.041666666666666664}
-trajectories:
+  const std::string yaml = "\n" + fig4_arm_yaml() + R"(trajectories:
   qd:
     times: [0.0, 2.0]
     waypoints: [[-0.1, 1.2], [0.5, 0.3]]

@@ -407,19 +407,20 @@ TYPED_TEST(EachBackend, ATreeWhereAChainIsNeeded) {
 }
 
 TYPED_TEST(EachBackend, AMovingLinkWithoutInertia) {
+  // the <inertial> of the last moving link taken out
+  const auto massless = [](const std::string& urdf, const std::string& inertial,
+                           const std::string& moved) -> BadCase {
+    return {urdf, inertial, "", "massless.urdf", {"massless.urdf", moved, "no <inertial>"}};
+  };
   this->expect_rejected({
-      {kRprUrdf,
-       R"(<inertial><origin xyz="0 0.05 0.1" rpy="0.2 0 0"/><mass value="0.8"/>
+      massless(kRprUrdf,
+               R"(<inertial><origin xyz="0 0.05 0.1" rpy="0.2 0 0"/><mass value="0.8"/>
       <inertia ixx="0.004" iyy="0.005" izz="0.003" ixy="0" ixz="0" iyz="0"/></inertial>)",
-       "",
-       "massless.urdf",
-       {"massless.urdf", "link 'd' is moved by joint 'j3'", "no <inertial>"}},
-      {kMixedUrdf,
-       R"(<inertial><origin xyz="0.01 0.04 0.09" rpy="0.25 0 0.1"/><mass value="0.9"/>
+               "link 'd' is moved by joint 'j3'"),
+      massless(kMixedUrdf,
+               R"(<inertial><origin xyz="0.01 0.04 0.09" rpy="0.25 0 0.1"/><mass value="0.9"/>
       <inertia ixx="0.0045" iyy="0.0052" izz="0.0031" ixy="0.0002" ixz="0" iyz="0"/></inertial>)",
-       "",
-       "massless.urdf",
-       {"massless.urdf", "link 'hand' is moved by joint 'wrist'", "no <inertial>"}},
+               "link 'hand' is moved by joint 'wrist'"),
   });
   // a massless moving link is fine when a fixed link carries the body's mass
   const std::string carried =
