@@ -104,9 +104,8 @@ TEST(ModelCheck, CatchesAnInertiaMujocoChanged) {
   EXPECT_EQ(r.inertia_differences[0].link, "link2");
   EXPECT_EQ(r.urdf_compiler_attributes, std::vector<std::string>{"balanceinertia"});
   const std::string text = format_text(r);
-  for (const std::string& part :
-       {"FAIL: joint-space inertia M(q)", "what disagrees", "link 'link2'",
-        "inertia about the centre of mass differs", "sets balanceinertia"})
+  for (const char* part : {"FAIL: joint-space inertia M(q)", "what disagrees", "link 'link2'",
+                           "inertia about the centre of mass differs", "sets balanceinertia"})
     EXPECT_NE(text.find(part), std::string::npos) << part << " not in:\n" << text;
 }
 
@@ -146,7 +145,7 @@ TEST(ModelCheckCli, JsonHoldsTheLargestRelativeErrorPerQuantity) {
 TEST(ModelCheckCli, TextReportAndExitCodeZero) {
   const CliResult r = run_cli(robot_path("planar2r") + " --base base --tip ee --samples 10");
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  for (const std::string& part :
+  for (const char* part :
        {"chain 'base' -> 'ee', 2 joints (joint1, joint2)", "joint-space inertia M(q)",
         "C(q, qd) qd + g(q)", "gravity torque g(q)", "pose of 'ee'", "Jacobian of 'ee'",
         "worst states", "PASS: every relative error <= 1e-09"})

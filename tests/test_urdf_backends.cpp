@@ -180,7 +180,7 @@ TYPED_TEST(EachRobot, PassivityAndChristoffelSymmetry) {
 // g = ∂V/∂q with V = −Σ m_i gravityᵀ c_i, the centres of mass placed by the
 // model's own frames; gravity tilted, so that it acts on planar2r too.
 TYPED_TEST(EachRobot, GravityIsTheGradientOfThePotential) {
-  for (const Eigen::Vector3d g :
+  for (const Eigen::Vector3d& g :
        {Eigen::Vector3d(0.3, -1.2, -9.81), Eigen::Vector3d(0.4, -1.1, -9.81)}) {
     SCOPED_TRACE(::testing::Message() << "gravity " << g.transpose());
     const auto owner = this->load(g);
