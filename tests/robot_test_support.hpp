@@ -43,11 +43,20 @@ inline std::string robot_path(const std::string& name) {
 }
 
 /// A temporary folder of this process: ctest runs the tests of one binary as
-/// parallel processes, which must not share file names.
+/// parallel processes, which must not share file names. It is removed when the
+/// process exits normally.
 inline std::string process_temp_dir() {
-  const std::string dir = ::testing::TempDir() + "hitrack_test_" + std::to_string(::getpid()) + "/";
-  std::filesystem::create_directories(dir);
-  return dir;
+  struct Folder {
+    std::string path;
+    ~Folder() {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+  };
+  static const Folder folder{::testing::TempDir() + "hitrack_test_" + std::to_string(::getpid()) +
+                             "/"};
+  std::filesystem::create_directories(folder.path);
+  return folder.path;
 }
 
 /// Writes `text` to a file in this process's temporary folder; returns its path.

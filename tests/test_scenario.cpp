@@ -364,6 +364,10 @@ TEST(Scenario, LoadsAUrdfRobotRelativeToTheFile) {
   const fs::path dir =
       fs::temp_directory_path() / ("hitrack_scenario_urdf_" + std::to_string(::getpid()));
   fs::create_directories(dir);
+  struct RemovedAtEnd {
+    fs::path dir;
+    ~RemovedAtEnd() { fs::remove_all(dir); }
+  } removed_at_end{dir};
   fs::copy_file(std::string(HITRACK_SOURCE_DIR) + "/robots/planar2r.urdf", dir / "arm.urdf",
                 fs::copy_options::overwrite_existing);
   std::ofstream(dir / "s.yaml") << R"(robot: {urdf: arm.urdf, base: base, tip: ee}
