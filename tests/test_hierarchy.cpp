@@ -3,6 +3,7 @@
 // every derivative of the hierarchy against central differences at fixed rank.
 #include <gtest/gtest.h>
 
+#include "hitrack/baselines/inverse_extended_jacobian.hpp"
 #include "hitrack/hierarchy.hpp"
 #include "svd_reference_hierarchy.hpp"
 #include "test_support.hpp"
@@ -386,4 +387,138 @@ TEST(Hierarchy, RejectsBadSetup) {
   } catch (const std::invalid_argument& e) {
     EXPECT_EQ(std::string(e.what()), "task 2 has dimension 0, expected >= 1");
   }
+}
+
+// README, "Truncated J̄": singular values σ ≤ ε of J̄_i R⁻¹ are dropped. With
+// M = E (R = E exactly) and J = diag(1, ε) the weighted Gram matrix is
+// diag(1, ε·ε), whose second eigenvalue is the cut ε² bit for bit: σ = ε is
+// dropped (rank 1), the next double above ε is kept (rank 2).
+TEST(Hierarchy, ASingularValueEqualToEpsilonIsDropped) {
+  const double eps = 0.05;
+  const Eigen::MatrixXd M = Eigen::MatrixXd::Identity(2, 2), Z = Eigen::MatrixXd::Zero(2, 2);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2, 2);
+  J(0, 0) = 1.0;
+  J(1, 1) = eps;
+  for (const Hierarchy::Kernel kernel :
+       {Hierarchy::Kernel::automatic, Hierarchy::Kernel::dynamic}) {
+    Hierarchy h(2, StackLayout({2}), eps, kernel);
+    h.compute(M, Z, J, Z);
+    EXPECT_EQ(h.result().ranks[0], 1);
+    EXPECT_EQ(h.result().largest_discarded[0], eps);
+    J(1, 1) = std::nextafter(eps, 1.0);
+    h.compute(M, Z, J, Z);
+    EXPECT_EQ(h.result().ranks[0], 2);
+    J(1, 1) = eps;
+  }
+}
+
+// The factor path (a task with more rows than the d DoF left, K_i = A Aᵀ from
+// the d×d problem of AᵀA) when one of the d eigenvalues is discarded but not
+// zero (0 < σ ≤ ε): the derivatives then need the correction of the discarded
+// w_j = A v_j (truncated_gram_pinv.hpp). Built so that it happens: task 1 takes
+// n − d DoF, task 2 (m_2 > d rows) sees, on the d free directions, singular
+// values (1, …, 0.03) with 0.03 < ε = 0.05. Against the SVD transcription of
+// (5)–(15) with n×n projectors, which has no factor path.
+TEST(Hierarchy, FactorPathWithANonzeroDiscardedEigenvalueAgreesWithTheSvdTranscription) {
+  std::mt19937 rng(57);
+  int checked = 0;
+  for (const auto& [n, k1, m2, d] : std::vector<std::tuple<int, int, int, int>>{
+           {3, 1, 3, 2}, {5, 2, 4, 3}, {7, 4, 7, 3}, {7, 5, 3, 2}, {6, 3, 6, 3}}) {
+    const Eigen::MatrixXd G = random_matrix(rng, n, n);
+    const Eigen::MatrixXd M = G * G.transpose() + n * Eigen::MatrixXd::Identity(n, n);
+    const Eigen::MatrixXd S = random_matrix(rng, n, n), Mdot = S + S.transpose();
+    const Eigen::MatrixXd R = M.llt().matrixU();
+    // task 1: k1 rows of full rank; Z spans the null space of B_1 = J_1 R⁻¹
+    const Eigen::MatrixXd J1 = random_matrix(rng, k1, n);
+    const Eigen::MatrixXd B1 = J1 * R.inverse();
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd1(B1, Eigen::ComputeFullV);
+    const Eigen::MatrixXd Zn = svd1.matrixV().rightCols(n - k1);
+    ASSERT_EQ(n - k1, d);
+    // task 2: B_2 Z = U diag(σ) Wᵀ with σ = (1, 0.6, …, 0.03), plus any part along range(B_1ᵀ)
+    Eigen::VectorXd sigma = Eigen::VectorXd::LinSpaced(d, 1.0, 0.6);
+    sigma(d - 1) = 0.03;
+    Eigen::JacobiSVD<Eigen::MatrixXd> u(random_matrix(rng, m2, m2), Eigen::ComputeFullU),
+        w(random_matrix(rng, d, d), Eigen::ComputeFullU);
+    const Eigen::MatrixXd A =
+        u.matrixU().leftCols(d) * sigma.asDiagonal() * w.matrixU().transpose();
+    const Eigen::MatrixXd B2 =
+        A * Zn.transpose() + random_matrix(rng, m2, k1) * svd1.matrixV().leftCols(k1).transpose();
+    Eigen::MatrixXd J(k1 + m2, n), Jdot = random_matrix(rng, k1 + m2, n);
+    J << J1, B2 * R;
+    const StackLayout layout({k1, m2});
+    SvdHierarchy ref(n, layout, 0.05);
+    ASSERT_TRUE(ref.compute(M, Mdot, J, Jdot));
+    const StackDecomposition& b = ref.result();
+    ASSERT_EQ(b.ranks, (std::vector<int>{k1, d - 1}));
+    ASSERT_NEAR(b.largest_discarded[1], 0.03, 1e-9);
+    for (const Hierarchy::Kernel kernel :
+         {Hierarchy::Kernel::automatic, Hierarchy::Kernel::dynamic}) {
+      Hierarchy fast(n, layout, 0.05, kernel);
+      ASSERT_TRUE(fast.compute(M, Mdot, J, Jdot));
+      ASSERT_EQ(fast.factored_tasks(), 1) << "task 2 must take the factor path";
+      const StackDecomposition& a = fast.result();
+      ASSERT_EQ(a.ranks, b.ranks);
+      EXPECT_NEAR(a.largest_discarded[1], 0.03, 1e-9);
+      const std::string where = "n = " + std::to_string(n) + ", d = " + std::to_string(d);
+      // the same 1e-9 relative agreement as AgreesWithTheSvdTranscription
+      auto close = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+        return max_abs(x - y) <= 1e-9 * std::max(1.0, max_abs(y));
+      };
+      EXPECT_TRUE(close(a.jbar_pinv, b.jbar_pinv)) << "J̄⁺, " << where;
+      EXPECT_TRUE(close(a.jbar_pinv_dot, b.jbar_pinv_dot)) << "d(J̄⁺), " << where;
+      EXPECT_TRUE(close(a.Pi, b.Pi)) << "Π, " << where;
+      EXPECT_TRUE(close(a.Pi_dot, b.Pi_dot)) << "Π̇, " << where;
+      for (int i = 0; i <= layout.count(); ++i)
+        EXPECT_TRUE(close(fast.projector_dot(i), ref.projector_dot(i)))
+            << "Ṗ_" << i << ", " << where;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 10);
+}
+
+// The [13] baseline's d(J̄⁻¹) = −J̄⁻¹ d(J̄) J̄⁻¹ against a central difference of
+// J̄⁻¹ along the motion (q + h q̇), on square stacks (tip position, then the
+// joints past the second: m = n) at configurations away from the singularity.
+// The tolerance is the one of the hierarchy's derivatives above (2e-6 relative:
+// the O(h²) truncation error and the O(u/h) round-off of the difference).
+TEST(Hierarchy, BaselineInverseDerivativeMatchesCentralDifferences) {
+  std::mt19937 rng(58);
+  int checked = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 2 + trial % 4;
+    RandomStack s;
+    s.arm = random_planar_arm(rng, n);
+    s.tasks.push_back(std::make_shared<PositionTask>("tip", *s.arm, "ee", std::vector<int>{0, 1}));
+    std::vector<int> dims{2}, rest;
+    for (int j = 2; j < n; ++j) rest.push_back(j);
+    if (!rest.empty()) {
+      s.tasks.push_back(std::make_shared<JointTask>("q", *s.arm, rest));
+      dims.push_back(n - 2);
+    }
+    s.layout = StackLayout(dims);
+    Eigen::VectorXd q = random_vector(rng, n, -2.5, 2.5);
+    q(1) = std::copysign(0.4 + std::abs(q(1)) / 2.5, q(1));  // elbow bent: J̄ invertible
+    const Eigen::VectorXd qd = random_vector(rng, n, -1, 1);
+    auto inverse_at = [&](const Eigen::VectorXd& x, Eigen::MatrixXd* rate) {
+      Evaluated e = evaluate(s, x, qd);
+      InverseExtendedJacobian b(n, s.layout);
+      EXPECT_TRUE(b.compute(e.M, e.Mdot, e.J, e.Jdot));
+      if (rate) *rate = b.result().jbar_pinv_dot;
+      return Eigen::MatrixXd(b.result().jbar_pinv);
+    };
+    Eigen::MatrixXd rate;
+    const Eigen::MatrixXd inv = inverse_at(q, &rate);
+    const double h = 1e-6;
+    const Eigen::MatrixXd fd =
+        (inverse_at(q + h * qd, nullptr) - inverse_at(q - h * qd, nullptr)) / (2 * h);
+    EXPECT_LT(max_abs(rate - fd), 2e-6 * std::max(1.0, max_abs(rate))) << "trial " << trial;
+    // J̄⁻¹ is the inverse of the untruncated J̄
+    Evaluated e = evaluate(s, q, qd);
+    Hierarchy exact(n, s.layout, 0.0);
+    ASSERT_TRUE(exact.compute(e.M, e.Mdot, e.J, e.Jdot));
+    EXPECT_LT(max_abs(inv * exact.result().jbar - Eigen::MatrixXd::Identity(n, n)), 1e-9);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 40);
 }

@@ -163,3 +163,34 @@ TEST(TruncatedGramPinv, NonFiniteInputRetainsNothing) {
     EXPECT_EQ(g.truncate(0.0025), 0) << k;
   }
 }
+
+// The convention at the cut itself: an eigenvalue λ = cut (σ = ε of A for
+// cut = ε²) is dropped, on every path: k = 1, the fixed-capacity eigensolver
+// (k = 2, 3, ≤ 8), the Jacobi SVD (k > 8) and the factor path (d = 1 and
+// d > 1). Diagonal inputs, whose eigenvalues the solvers return exactly.
+TEST(TruncatedGramPinv, AnEigenvalueEqualToTheCutIsDropped) {
+  const double cut = 0.25;
+  for (int k : {1, 2, 3, 5, 9, 12}) {
+    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(k, k);
+    K(0, 0) = cut;
+    for (int a = 1; a < k; ++a) K(a, a) = a == 1 ? 4.0 : 0.0625;  // one clear value above
+    TruncatedGramPinv g(k);
+    g.decompose(K);
+    EXPECT_EQ(g.truncate(cut), k == 1 ? 0 : 1) << "k = " << k;
+    g.decompose(K);
+    EXPECT_EQ(g.truncate(std::nextafter(cut, 0.0)), k == 1 ? 1 : 2) << "k = " << k;
+  }
+  // the factor path: A (k×d) with AᵀA = diag(λ)
+  for (int d : {1, 2, 3}) {
+    const int k = 4;
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(k, d);
+    A(0, 0) = 0.5;  // λ = 0.25 = cut
+    if (d > 1) A(1, 1) = 2.0;
+    if (d > 2) A(2, 2) = 0.125;
+    TruncatedGramPinv g(k);
+    g.decompose_factor(A);
+    EXPECT_EQ(g.truncate(cut), d == 1 ? 0 : 1) << "d = " << d;
+    g.decompose_factor(A);
+    EXPECT_EQ(g.truncate(std::nextafter(cut, 0.0)), d == 1 ? 1 : 2) << "d = " << d;
+  }
+}

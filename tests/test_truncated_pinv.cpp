@@ -106,3 +106,33 @@ TEST(TruncatedPinv, ZeroMatrixHasZeroInverseAndDerivative) {
 }
 
 TEST(TruncatedPinv, RejectsEmptyShape) { EXPECT_THROW(TruncatedPinv(0, 3), std::invalid_argument); }
+
+// The convention at the threshold itself (footnote 7; README: "singular values
+// σ ≤ ε are treated as zero"): σ = ε is dropped, the next double above ε is
+// kept. Diagonal inputs, so that the SVD returns the singular values exactly.
+TEST(TruncatedPinv, ASingularValueEqualToEpsilonIsDropped) {
+  const double eps = 0.5;
+  for (const auto& [rows, cols] : std::vector<std::pair<int, int>>{{3, 4}, {4, 3}, {3, 3}}) {
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(rows, cols);
+    B(0, 0) = 2.0;
+    B(1, 1) = -eps;  // σ = |−ε| = ε
+    B(2, 2) = 0.25;
+    TruncatedPinv p(rows, cols);
+    Eigen::MatrixXd pinv(cols, rows);
+    EXPECT_EQ(p.compute(B, eps, pinv), 1) << rows << "x" << cols;
+    EXPECT_EQ(p.largest_discarded(), eps);
+    Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(cols, rows);
+    expected(0, 0) = 0.5;
+    EXPECT_LT((pinv - expected).cwiseAbs().maxCoeff(), 1e-15);
+    // just below the threshold σ is retained, with its inverse
+    EXPECT_EQ(p.compute(B, std::nextafter(eps, 0.0), pinv), 2);
+    EXPECT_NEAR(pinv(1, 1), -1.0 / eps, 1e-14);
+    // and the derivative at the dropped-σ rank has no 1/σ_ε term: at rank 1
+    // with Ḃ = e₂e₂ᵀ (only σ₂ moves) d(B⁺_ε) = 0
+    p.compute(B, eps, pinv);
+    Eigen::MatrixXd Bdot = Eigen::MatrixXd::Zero(rows, cols), dpinv(cols, rows);
+    Bdot(1, 1) = 1.0;
+    p.derivative(Bdot, dpinv);
+    EXPECT_LT(dpinv.cwiseAbs().maxCoeff(), 1e-15);
+  }
+}
