@@ -1,6 +1,7 @@
 # Fig. 4 (d) with an independent plant: the same stack, gains and q_d(t) as
 # fig4d.yaml, but the controller's model is the project's URDF of the arm
-# (robots/planar2r.urdf, read through urdfdom + Orocos KDL) and the simulated
+# (robots/planar2r.urdf, read through urdfdom by the default, native backend;
+# `backend: kdl` under robot selects Orocos KDL instead) and the simulated
 # robot is MuJoCo loading the same URDF. The outcome must be the same: the
 # whole trajectory tracked, final Cartesian error below 1e-3 m.
 name: fig4d_mujoco

@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include <Eigen/SVD>
+
 #include "hitrack/io/scenario.hpp"
 #include "hitrack/io/scenario_run.hpp"
 
@@ -21,9 +23,11 @@ struct Fig4Run {
   int min_rank_task1 = 99;
 };
 
-Fig4Run run(const std::string& name) {
-  const Scenario s =
-      load_scenario(std::string(HITRACK_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+Scenario scenario(const std::string& name) {
+  return load_scenario(std::string(HITRACK_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+}
+
+Fig4Run run(const Scenario& s) {
   Fig4Run r;
   RunOptions options;
   options.observer = [&](double t, const Eigen::VectorXd& q, const Eigen::VectorXd&,
@@ -40,6 +44,47 @@ Fig4Run run(const std::string& name) {
   };
   r.outcome = run_scenario(s, options);
   return r;
+}
+
+Fig4Run run(const std::string& name) { return run(scenario(name)); }
+
+// The torque of exact tracking, the inverse dynamics of q_d: with the tasks'
+// references mapped from q_d (compatible, footnote 3) and rank(J̄) = n, both
+// laws reduce to it when x̃ = 0 and s = 0, whatever the ranks of the tasks.
+Eigen::VectorXd inverse_dynamics(const Scenario& s, RobotModel& model, double t) {
+  Eigen::VectorXd q(2), qd(2), qdd(2);
+  s.joint_trajectories.at("qd")->evaluate(t, q, qd, qdd);
+  model.update(q, qd);
+  return model.inertia() * qdd + model.coriolis() * qd + model.gravity();
+}
+
+// Around the singular instant: the largest ‖τ − τ_id(q_d)‖ and ‖τ‖ in [t0, t1].
+struct Window {
+  double max_deviation = 0.0, max_tau = 0.0, max_tau_id = 0.0;
+  int rank_changes = 0;
+};
+
+Window torque_window(Scenario s, Integrator integrator, double dt, double t0, double t1) {
+  s.integrator = integrator;
+  s.simulation.dt = dt;
+  s.simulation.duration = t1;
+  auto model = s.model->clone();
+  Window w;
+  int last_rank = -1;
+  RunOptions options;
+  options.observer = [&](double t, const Eigen::VectorXd&, const Eigen::VectorXd&,
+                         const TrackingController& c) {
+    if (t < t0) return;
+    const Eigen::VectorXd& tau = c.diagnostics().tau;
+    const Eigen::VectorXd tau_id = inverse_dynamics(s, *model, t);
+    w.max_deviation = std::max(w.max_deviation, (tau - tau_id).norm());
+    w.max_tau = std::max(w.max_tau, tau.norm());
+    w.max_tau_id = std::max(w.max_tau_id, tau_id.norm());
+    if (last_rank >= 0 && c.diagnostics().ranks[0] != last_rank) ++w.rank_changes;
+    last_rank = c.diagnostics().ranks[0];
+  };
+  EXPECT_TRUE(run_scenario(s, options).simulation.completed);
+  return w;
 }
 
 }  // namespace
@@ -94,8 +139,9 @@ TEST(Fig4, CartesianThenJointTracksTheWholeTrajectory) {
   EXPECT_LT(sim.max_abs_tau, 100.0);  // no torque spike (compare (c))
 }
 
-// (d) again with the controller's model from the URDF (KDL) and MuJoCo as the
-// plant: an independent physics engine gives the same outcome.
+// (d) again with the controller's model from the URDF (the default, native
+// backend) and MuJoCo as the plant: an independent physics engine gives the
+// same outcome.
 TEST(Fig4, CartesianThenJointTracksOnTheMujocoPlant) {
   const Fig4Run r = run("fig4d_mujoco");
   const SimulationResult& sim = r.outcome.simulation;
@@ -105,4 +151,69 @@ TEST(Fig4, CartesianThenJointTracksOnTheMujocoPlant) {
   EXPECT_LT(r.max_error_after_1s, 1e-3);
   EXPECT_LT((r.q_final - r.q_desired_final).norm(), 1e-3);
   EXPECT_EQ(r.min_rank_task1, 1);
+}
+
+// (d) with law (22) (feedforward instead of cancellation): the same outcome as
+// with (20), the bounds of CartesianThenJointTracksTheWholeTrajectory.
+TEST(Fig4, CartesianThenJointTracksTheWholeTrajectoryWithLaw22) {
+  Scenario s = scenario("fig4d");
+  s.controller_settings.law = ControlLaw::Feedforward;
+  const Fig4Run r = run(s);
+  const SimulationResult& sim = r.outcome.simulation;
+  EXPECT_EQ(r.outcome.law, "feedforward");
+  EXPECT_TRUE(sim.completed) << sim.stop_reason;
+  ASSERT_EQ(r.outcome.tasks.size(), 2u);
+  EXPECT_LT(r.outcome.tasks[0].final_error, 1e-3);
+  EXPECT_LT(r.max_error_after_1s, 1e-3);
+  EXPECT_LT(r.max_joint_error_after_1s, 1e-2);
+  EXPECT_LT((r.q_final - r.q_desired_final).norm(), 1e-3);
+  EXPECT_EQ(r.min_rank_task1, 1);
+  EXPECT_GE(r.outcome.tasks[0].rank_changes, 2);
+}
+
+// (d), no torque spike at the singular instant, measured where it would be:
+// in [1.8 s, 2.7 s], around the stretched pose (t = 2 s) and both rank changes
+// of the Cartesian task. The torque there is that of exact tracking, τ_id =
+// M(q_d) q̈_d + C(q_d, q̇_d) q̇_d (g = 0 in this plane), up to the tracking
+// error; the initial error has decayed by e^{−18} by then, what is left is the
+// sampling error, O(dt). So ‖τ − τ_id‖ must halve with dt (ratio 1/2; at most
+// 0.6 allowed): a spike caused by the rank change itself would not shrink.
+// RK4, so that the integration adds no error of its own.
+TEST(Fig4, NoTorqueSpikeAtTheSingularInstant) {
+  const Scenario s = scenario("fig4d");
+  const Window coarse = torque_window(s, Integrator::RK4, 1e-3, 1.8, 2.7);
+  const Window fine = torque_window(s, Integrator::RK4, 5e-4, 1.8, 2.7);
+  EXPECT_EQ(fine.rank_changes, 2) << "the window must contain both rank changes";
+  EXPECT_EQ(coarse.rank_changes, 2);
+  EXPECT_LT(fine.max_deviation, 0.6 * coarse.max_deviation)
+      << "coarse " << coarse.max_deviation << ", fine " << fine.max_deviation;
+  // and so the torque in the window is that of the reference motion
+  EXPECT_LT(fine.max_tau, fine.max_tau_id + fine.max_deviation + 1e-12);
+}
+
+// (c): while the stretched arm's Cartesian task has rank 1, the dropped
+// direction receives no torque at all. τ = g + J̄ᵀ f with the truncated J̄ of
+// rank 1 and g = 0, so τ is orthogonal to ker J̄; this is why the arm coasts
+// along that direction (and may leave the elbow branch). Checked at every step
+// of rank 1, to round-off (1e-9 relative).
+TEST(Fig4, CartesianOnlyAppliesNoTorqueAlongTheDroppedDirection) {
+  Scenario s = scenario("fig4c");
+  int rank1_steps = 0;
+  double worst = 0.0;
+  RunOptions options;
+  options.observer = [&](double, const Eigen::VectorXd&, const Eigen::VectorXd&,
+                         const TrackingController& c) {
+    if (c.diagnostics().ranks[0] != 1) return;
+    ++rank1_steps;
+    const Eigen::MatrixXd& jbar = c.decomposition().result().jbar;
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(jbar, Eigen::ComputeFullV);
+    const Eigen::Vector2d k = svd.matrixV().col(1);  // ker J̄ (J̄ has rank 1)
+    ASSERT_LT((jbar * k).norm(), 1e-12 * std::max(1.0, jbar.norm()));
+    const Eigen::VectorXd& tau = c.diagnostics().tau;
+    worst = std::max(worst, std::abs(tau.dot(k)) / std::max(tau.norm(), 1e-300));
+  };
+  const RunOutcome out = run_scenario(s, options);
+  EXPECT_TRUE(out.simulation.completed);
+  EXPECT_GT(rank1_steps, 10);
+  EXPECT_LT(worst, 1e-9);
 }
