@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -358,6 +359,41 @@ TEST(OrientationError, SmallErrorsHaveTheSignOfActualMinusDesired) {
   const Eigen::Matrix3d Rd = elementary(0, 0.4) * elementary(1, -0.2);
   const Eigen::Matrix3d R = Eigen::AngleAxisd(delta.norm(), delta.normalized()) * Rd;
   EXPECT_LT((orientation_error(R, Rd) - 0.5 * delta).norm(), 1e-11);
+}
+
+// The name of each sequence is its table of axes: "XZY" means R_x(a) R_z(b) R_y(c).
+// Read from the letters of the name, independently of the library's axis
+// table, for all twelve (not only the paper's ZYZ and XYZ), and the lower-case
+// names parse too.
+TEST(EulerAngles, EveryNameIsItsAxisSequence) {
+  const Eigen::Vector3d phi(0.7, 0.4, -1.3);
+  int checked = 0;
+  for (EulerSequence s : kAllEulerSequences) {
+    const std::string name = to_string(s);
+    ASSERT_EQ(name.size(), 3u);
+    Eigen::Matrix3d expected = Eigen::Matrix3d::Identity();
+    std::string lower;
+    for (int k = 0; k < 3; ++k) {
+      const int axis = name[k] - 'X';
+      ASSERT_TRUE(axis >= 0 && axis <= 2) << name;
+      EXPECT_EQ(euler_axes(s)(k), axis) << name;
+      expected =
+          expected * Eigen::AngleAxisd(phi(k), Eigen::Vector3d::Unit(axis)).toRotationMatrix();
+      lower += static_cast<char>(name[k] - 'X' + 'x');
+    }
+    EXPECT_LT((rotation_from_euler(s, phi) - expected).norm(), 1e-14) << name;
+    EXPECT_EQ(is_proper_euler(s), name[0] == name[2]) << name;
+    EXPECT_EQ(euler_sequence_from_string(lower), s) << lower;
+    // the singular second angle the name implies: 0 (proper Euler), π/2 (Tait–Bryan)
+    const double b_singular = name[0] == name[2] ? 0.0 : 0.5 * kPi;
+    EXPECT_NEAR(euler_singularity_measure(s, {0.2, b_singular, -0.4}), 0.0, 1e-15) << name;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 12);
+  // the twelve names are distinct and cover every valid sequence
+  std::set<std::string> names;
+  for (EulerSequence s : kAllEulerSequences) names.insert(to_string(s));
+  EXPECT_EQ(names.size(), 12u);
 }
 
 }  // namespace
