@@ -8,7 +8,7 @@ file(GLOB HITRACK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tes
 # into the allocation test with Eigen's allocation guard.
 set(HITRACK_CORE_SOURCES ${HITRACK_SOURCES})
 list(FILTER HITRACK_CORE_SOURCES INCLUDE REGEX
-  "/src/(math|tasks|reference|control|baselines)/|/src/model/(robot_model|planar_arm)\\.cpp|/src/sim/(model_plant|simulator)\\.cpp")
+  "/src/(math|tasks|reference|control|baselines)/|/src/model/(robot_model|planar_arm|native_model|urdf_support)\\.cpp|/src/sim/(model_plant|simulator)\\.cpp")
 foreach(src ${HITRACK_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   if(name STREQUAL "test_allocation")

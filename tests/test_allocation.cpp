@@ -11,11 +11,16 @@
 #include <new>
 
 #include "hitrack/hierarchy.hpp"
+#include "hitrack/model/native_model.hpp"
+#include "hitrack/reference/ik_joint_trajectory.hpp"
 #include "hitrack/reference/mapped_joint_trajectory.hpp"
-#include "hitrack/tracking_law.hpp"
 #include "hitrack/reference/task_mapped_reference.hpp"
 #include "hitrack/reference/waypoint_trajectory.hpp"
 #include "hitrack/sim/model_plant.hpp"
+#include "hitrack/tasks/circle_tasks.hpp"
+#include "hitrack/tasks/euler_task.hpp"
+#include "hitrack/tasks/gated_task.hpp"
+#include "hitrack/tracking_law.hpp"
 #include "test_support.hpp"
 
 #include "allocation_counter.hpp"
@@ -175,6 +180,103 @@ TEST(Allocation, StacksOfEverySizeClassAllocateNothing) {
     EXPECT_TRUE(tau.allFinite());
     EXPECT_EQ(h.factored_tasks(), 1) << "the joint task takes the factor path";
     EXPECT_EQ(h.compiled_dof(), n <= 7 ? n : -1) << "n = 6, 7 run the kernels compiled for them";
+  }
+}
+
+// The Fig. 6 stack of fig6.yaml built by hand (the scenario reader is not part
+// of the real-time core compiled here): the iiwa 14 from its URDF on the native
+// backend, x1 = β φ_ZYZ (gated by the Euler singularity rule), x2 = φ_XYZ,
+// x3 = the scaled circle radius, x4 = b (p_x − p_x0) (gated by the circle
+// quadrant rule), x5 = p_y − p_y0, x6 = p_z, x7 = q, every reference mapped from
+// one IK-generated q_d through a shared evaluation. Both laws, 5 s of closed
+// loop: the β switch (t ≈ 1 s), b's switch on at θ = π/4 (t ≈ 4.3 s), the rank
+// changes they cause and the joint task's factor path, without one allocation.
+TEST(Allocation, Fig6StackOnAUrdfModelAllocatesNothingThroughEveryChartSwitch) {
+  const std::string urdf = std::string(HITRACK_SOURCE_DIR) + "/robots/iiwa14.urdf";
+  auto model = std::make_shared<NativeModel>(urdf, "base", "ee");
+  Eigen::Matrix3d start, chart_reference;
+  start << -1, 0, 0, 0, 1, 0, 0, 0, -1;
+  chart_reference << 0, 1, 0, 1, 0, 0, 0, 0, -1;
+  CirclePath circle;
+  circle.centre = Eigen::Vector3d(0.6, 0.0, 0.45);
+  circle.radius = 0.1;
+  circle.start = 3.0;
+  circle.angular_speed = 1.0;
+  circle.ramp = 0.5;
+  const FrameTrajectory path(start, {{Eigen::Vector3d::UnitX(), -M_PI / 2, 0.5, 2.5}}, circle);
+  Eigen::VectorXd seed(7);
+  seed << 0.0, 0.67, 0.0, -1.46, 0.0, 1.0, 0.0;
+  IkTrajectorySettings ik;
+  ik.duration = 5.5;
+  const IkTrajectoryResult qd_result = generate_ik_trajectory(*model, "ee", path, seed, seed, ik);
+  ASSERT_LT(qd_result.max_position_error, 1e-6);
+  std::shared_ptr<Reference> qd = qd_result.trajectory;
+
+  for (ControlLaw law : {ControlLaw::Decoupled, ControlLaw::Feedforward}) {
+    auto shared = std::make_shared<MappedJointTrajectory>(*model, qd);
+    auto mapped = [&](const Task& task) {
+      return std::make_shared<TaskMappedReference>(shared, *model, task);
+    };
+    const Eigen::Vector2d centre(0.6, 0.0);
+    auto zyz =
+        std::make_unique<EulerTask>("zyz", *model, "ee", EulerSequence::ZYZ, chart_reference);
+    auto zyz_signal = mapped(*zyz);
+    auto x1 = std::make_shared<GatedTask>(
+        "x1", std::move(zyz), std::make_shared<EulerSingularityGate>(EulerSequence::ZYZ, 0.15),
+        GateSource::desired, zyz_signal);
+    auto x2 = std::make_shared<EulerTask>("x2", *model, "ee", EulerSequence::XYZ, chart_reference);
+    auto x3 = std::make_shared<CircleRadiusTask>("x3", *model, "ee", centre,
+                                                 CircleRadiusTask::unit_gradient_scale(0.1));
+    const CircleCoordinateTask xy("xy", *model, "ee", centre, {0, 1});
+    auto x4 = std::make_shared<GatedTask>(
+        "x4",
+        std::make_unique<CircleCoordinateTask>("px", *model, "ee", centre, std::vector<int>{0}),
+        std::make_shared<CircleQuadrantGate>(), GateSource::desired, mapped(xy));
+    auto x5 =
+        std::make_shared<CircleCoordinateTask>("x5", *model, "ee", centre, std::vector<int>{1});
+    auto x6 = std::make_shared<PositionTask>("x6", *model, "ee", std::vector<int>{2});
+    auto x7 = std::make_shared<JointTask>("x7", *model);
+    std::vector<StackEntry> stack;
+    for (const std::shared_ptr<Task>& t :
+         std::vector<std::shared_ptr<Task>>{x1, x2, x3, x4, x5, x6})
+      stack.push_back({t, mapped(*t), TaskGains::defaults(t->dim())});
+    stack.push_back({x7, qd, TaskGains::defaults(7)});
+    ControllerSettings settings;
+    settings.law = law;
+    auto c = make_hierarchical_tracker(model, std::move(stack), settings);
+    ASSERT_EQ(c->layout().total, 17);
+
+    ModelPlant plant(*model, Integrator::Euler);
+    Eigen::VectorXd q0(7), v0(7), a0(7), offset(7), tau = Eigen::VectorXd::Zero(7);
+    qd->evaluate(0.0, q0, v0, a0);
+    offset << 0.05, -0.05, 0.05, -0.05, 0.05, -0.05, 0.05;
+    plant.reset(q0 + offset, Eigen::VectorXd::Zero(7));
+    const auto& g1 = static_cast<const GatedTask&>(*c->stack()[0].task);
+    const auto& g4 = static_cast<const GatedTask&>(*c->stack()[3].task);
+    long allocations = 0;
+    int usable_steps = 0, factored_steps = 0;
+    std::vector<int> x1_ranks;
+    for (int k = 0; k < 5000; ++k) {
+      {
+        Counting counting;
+        usable_steps += usable(c->step(k * 1e-3, plant.q(), plant.qd(), tau));
+        plant.step(tau, 1e-3);
+        allocations += g_allocations;
+      }
+      factored_steps += static_cast<const Hierarchy&>(c->decomposition()).factored_tasks() > 0;
+      if (x1_ranks.empty() || x1_ranks.back() != c->diagnostics().ranks[0])
+        x1_ranks.push_back(c->diagnostics().ranks[0]);
+    }
+    EXPECT_EQ(allocations, 0) << to_string(law);
+    EXPECT_EQ(usable_steps, 5000);
+    // the run covered what it is meant to: both gates switched, φ_ZYZ went from
+    // rank 0 (gated off) to 3, the joint task took the factor path
+    EXPECT_EQ(g1.switch_count(), 1);
+    EXPECT_EQ(g4.switch_count(), 1);
+    EXPECT_EQ(x1_ranks.front(), 0);
+    EXPECT_EQ(x1_ranks.back(), 3);
+    EXPECT_GT(factored_steps, 0);
+    EXPECT_LT(c->diagnostics().error.tail(7).norm(), 1e-3) << "the loop converged";
   }
 }
 
