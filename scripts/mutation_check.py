@@ -207,6 +207,11 @@ def main():
     ap.add_argument("--markdown", help="also write the table as Markdown to this file")
     ap.add_argument("--skip-baseline", action="store_true",
                     help="do not run the unmutated suite first")
+    ap.add_argument("--in-place", metavar="BUILD_DIR",
+                    help="mutate this source tree itself and rebuild BUILD_DIR, an existing build "
+                         "of it (no copy, no first build; every file is restored after its "
+                         "mutation, also on error or Ctrl-C). Only for a tree nobody else is "
+                         "editing meanwhile")
     ap.add_argument("--build-only", action="store_true",
                     help="only sync and build the work copy (to prepare a later run)")
     ap.add_argument("--timeout", type=float, default=1200.0, help="per test binary, seconds")
@@ -229,16 +234,19 @@ def main():
         return 1
 
     start = time.time()
-    tree = os.path.join(args.work, "tree")
-    build_dir = os.path.join(args.work, "build")
-    os.makedirs(tree, exist_ok=True)
-    log("syncing %s -> %s: %d files rewritten" % (ROOT, tree, sync_tree(ROOT, tree)))
-    r = run(["cmake", "-S", tree, "-B", build_dir, "-DCMAKE_BUILD_TYPE=Release",
-             "-DHITRACK_BUILD_BENCHMARKS=OFF"])
-    if r.returncode != 0:
-        log(r.stdout)
-        return 1
-    log("building the unmutated copy ...")
+    if args.in_place:
+        tree, build_dir = ROOT, os.path.abspath(args.in_place)
+    else:
+        tree = os.path.join(args.work, "tree")
+        build_dir = os.path.join(args.work, "build")
+        os.makedirs(tree, exist_ok=True)
+        log("syncing %s -> %s: %d files rewritten" % (ROOT, tree, sync_tree(ROOT, tree)))
+        r = run(["cmake", "-S", tree, "-B", build_dir, "-DCMAKE_BUILD_TYPE=Release",
+                 "-DHITRACK_BUILD_BENCHMARKS=OFF"])
+        if r.returncode != 0:
+            log(r.stdout)
+            return 1
+    log("building the unmutated tree in %s ..." % build_dir)
     ok, tail = build(tree, build_dir, args.jobs)
     if not ok:
         log("the unmutated copy does not build:\n" + tail)

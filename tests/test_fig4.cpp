@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include <Eigen/SVD>
 
@@ -58,32 +59,39 @@ Eigen::VectorXd inverse_dynamics(const Scenario& s, RobotModel& model, double t)
   return model.inertia() * qdd + model.coriolis() * qd + model.gravity();
 }
 
-// Around the singular instant: the largest ‖τ − τ_id(q_d)‖ and ‖τ‖ in [t0, t1].
+// Around the singular instant: the largest ‖τ − τ_id(q_d)‖ from
+// `margin` before the Cartesian task's rank drops to `margin` after it returns.
 struct Window {
-  double max_deviation = 0.0, max_tau = 0.0, max_tau_id = 0.0;
+  double max_deviation = 0.0;
+  double drop = NAN, back = NAN;  // times of the rank changes
   int rank_changes = 0;
 };
 
-Window torque_window(Scenario s, Integrator integrator, double dt, double t0, double t1) {
+Window torque_window(Scenario s, Integrator integrator, double dt, double margin) {
   s.integrator = integrator;
   s.simulation.dt = dt;
-  s.simulation.duration = t1;
   auto model = s.model->clone();
+  std::vector<double> times, deviation;
   Window w;
   int last_rank = -1;
   RunOptions options;
   options.observer = [&](double t, const Eigen::VectorXd&, const Eigen::VectorXd&,
                          const TrackingController& c) {
-    if (t < t0) return;
     const Eigen::VectorXd& tau = c.diagnostics().tau;
     const Eigen::VectorXd tau_id = inverse_dynamics(s, *model, t);
-    w.max_deviation = std::max(w.max_deviation, (tau - tau_id).norm());
-    w.max_tau = std::max(w.max_tau, tau.norm());
-    w.max_tau_id = std::max(w.max_tau_id, tau_id.norm());
-    if (last_rank >= 0 && c.diagnostics().ranks[0] != last_rank) ++w.rank_changes;
-    last_rank = c.diagnostics().ranks[0];
+    times.push_back(t);
+    deviation.push_back((tau - tau_id).norm());
+    const int rank = c.diagnostics().ranks[0];
+    if (last_rank >= 0 && rank != last_rank) {
+      ++w.rank_changes;
+      (rank < last_rank ? w.drop : w.back) = t;
+    }
+    last_rank = rank;
   };
   EXPECT_TRUE(run_scenario(s, options).simulation.completed);
+  for (std::size_t k = 0; k < times.size(); ++k)
+    if (times[k] >= w.drop - margin && times[k] <= w.back + margin)
+      w.max_deviation = std::max(w.max_deviation, deviation[k]);
   return w;
 }
 
@@ -172,23 +180,27 @@ TEST(Fig4, CartesianThenJointTracksTheWholeTrajectoryWithLaw22) {
 }
 
 // (d), no torque spike at the singular instant, measured where it would be:
-// in [1.8 s, 2.7 s], around the stretched pose (t = 2 s) and both rank changes
-// of the Cartesian task. The torque there is that of exact tracking, τ_id =
-// M(q_d) q̈_d + C(q_d, q̇_d) q̇_d (g = 0 in this plane), up to the tracking
-// error; the initial error has decayed by e^{−18} by then, what is left is the
-// sampling error, O(dt). So ‖τ − τ_id‖ must halve with dt (ratio 1/2; at most
-// 0.6 allowed): a spike caused by the rank change itself would not shrink.
-// RK4, so that the integration adds no error of its own.
+// from 0.1 s before the Cartesian task's rank drops (as the arm stretches
+// towards t = 2 s) to 0.1 s after it is back. The torque there is that of exact
+// tracking, τ_id = M(q_d) q̈_d + C(q_d, q̇_d) q̇_d (g = 0 in this plane), up to
+// the tracking error; the initial error has decayed by then (e^{−10t}, the
+// rank drops after 1 s), what is left is the sampling error, O(dt). So
+// ‖τ − τ_id‖ must halve with dt (ratio 1/2; at most 0.6 allowed): a spike
+// caused by the rank change itself would not shrink. RK4, so that the
+// integration adds no error of its own.
 TEST(Fig4, NoTorqueSpikeAtTheSingularInstant) {
   const Scenario s = scenario("fig4d");
-  const Window coarse = torque_window(s, Integrator::RK4, 1e-3, 1.8, 2.7);
-  const Window fine = torque_window(s, Integrator::RK4, 5e-4, 1.8, 2.7);
-  EXPECT_EQ(fine.rank_changes, 2) << "the window must contain both rank changes";
-  EXPECT_EQ(coarse.rank_changes, 2);
+  const Window coarse = torque_window(s, Integrator::RK4, 1e-3, 0.1);
+  const Window fine = torque_window(s, Integrator::RK4, 5e-4, 0.1);
+  for (const Window* w : {&coarse, &fine}) {
+    ASSERT_EQ(w->rank_changes, 2) << "the run must pass the singular instant";
+    EXPECT_LT(w->drop, 2.0);
+    EXPECT_GT(w->back, 2.5);
+    EXPECT_GT(w->drop - 0.1, 1.0) << "the window must start after the initial transient";
+  }
   EXPECT_LT(fine.max_deviation, 0.6 * coarse.max_deviation)
-      << "coarse " << coarse.max_deviation << ", fine " << fine.max_deviation;
-  // and so the torque in the window is that of the reference motion
-  EXPECT_LT(fine.max_tau, fine.max_tau_id + fine.max_deviation + 1e-12);
+      << "coarse " << coarse.max_deviation << ", fine " << fine.max_deviation << " (window "
+      << fine.drop << " … " << fine.back << " s)";
 }
 
 // (c): while the stretched arm's Cartesian task has rank 1, the dropped
