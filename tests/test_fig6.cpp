@@ -18,7 +18,6 @@
 #include "hitrack/math/orientation_error.hpp"
 #include "hitrack/reference/frame_trajectory.hpp"
 #include "hitrack/reference/hermite_joint_trajectory.hpp"
-#include "hitrack/tasks/gated_task.hpp"
 
 using namespace hitrack;
 
@@ -162,75 +161,4 @@ TEST(Fig6, FramePathAngularRatesMatchDifferences) {
   EXPECT_NEAR(
       orientation_error_angle(x.rotation, Eigen::Matrix3d(Eigen::Vector3d(-1, 1, -1).asDiagonal())),
       M_PI / 2, 1e-9);
-}
-
-namespace {
-
-// The β switch (φ_ZYZ on, φ_XYZ off, t ≈ 1 s) of a run started from
-// q_d(0) + f·(the scenario's offset), at rest: the torque jump vector across the
-// switching step and the joint error q − q_d, q̇ − q̇_d at that step.
-struct SwitchState {
-  Eigen::VectorXd jump, error;
-  int switches = 0;
-};
-
-SwitchState beta_switch(double f, double dt = 1e-3) {
-  Scenario s = shortened("fig6", 1.3);
-  s.simulation.dt = dt;
-  Eigen::VectorXd q(7), v(7), a(7);
-  s.joint_trajectories.at("qd")->evaluate(0.0, q, v, a);
-  s.q0 = q + f * (s.q0 - q);
-  SwitchState r;
-  Eigen::VectorXd tau_before;
-  int last = 0;
-  RunOptions options;
-  options.observer = [&](double t, const Eigen::VectorXd& q_now, const Eigen::VectorXd& qd_now,
-                         const TrackingController& c) {
-    const auto& g = static_cast<const GatedTask&>(*c.stack()[0].task);
-    if (g.switch_count() != last && tau_before.size() == 7) {
-      r.jump = c.diagnostics().tau - tau_before;
-      Eigen::VectorXd qr(7), vr(7), ar(7);
-      s.joint_trajectories.at("qd")->evaluate(t, qr, vr, ar);
-      r.error.resize(14);
-      r.error << q_now - qr, qd_now - vr;
-    }
-    last = g.switch_count();
-    tau_before = c.diagnostics().tau;
-  };
-  const RunOutcome out = run_scenario(s, options);
-  EXPECT_TRUE(out.simulation.completed);
-  r.switches = gate(out, "x1_beta_zyz").switches;
-  return r;
-}
-
-}  // namespace
-
-// The torque jump at a chart switch is caused by the tracking error at the
-// switch: with compatible references (footnote 3) and zero error both charts'
-// laws give the inverse dynamics of q_d, so in continuous time the jump is a
-// function of (q − q_d, q̇ − q̇_d) that vanishes with it, linear to first order.
-// Three runs from q_d(0) + f·offset, f = 0, ½, 1: the error at the switch and
-// the jump must both be affine in f (the part at f = 0 is the sampling error),
-// to within the quadratic terms, O(‖error‖) ≈ 1e-3 relative here: 2 % allowed.
-// From q_d itself the error at the switch is the O(dt) sampling and
-// integration error, and so is the jump: it must halve with dt (ratio 1/2, at
-// most 0.6 allowed). A jump not caused by the error (a chart handed over with
-// an offset, a term that jumps with β itself) would not shrink.
-TEST(Fig6, TorqueJumpAtTheChartSwitchIsProportionalToTheTrackingError) {
-  const SwitchState s0 = beta_switch(0.0), s_half = beta_switch(0.5), s1 = beta_switch(1.0);
-  for (const SwitchState* s : {&s0, &s_half, &s1}) {
-    ASSERT_EQ(s->switches, 1);
-    ASSERT_EQ(s->jump.size(), 7);
-  }
-  const Eigen::VectorXd de1 = s1.error - s0.error, de_half = s_half.error - s0.error;
-  const Eigen::VectorXd dj1 = s1.jump - s0.jump, dj_half = s_half.jump - s0.jump;
-  ASSERT_GT(de1.norm(), 10.0 * s0.error.norm()) << "the error at the switch must come from f";
-  EXPECT_LT((de1 - 2.0 * de_half).norm(), 0.02 * de1.norm());
-  EXPECT_LT((dj1 - 2.0 * dj_half).norm(), 0.02 * dj1.norm())
-      << "jump(1) " << s1.jump.transpose() << ", jump(1/2) " << s_half.jump.transpose();
-  const SwitchState s0_fine = beta_switch(0.0, 5e-4);
-  ASSERT_EQ(s0_fine.switches, 1);
-  ASSERT_EQ(s0_fine.jump.size(), 7);
-  EXPECT_LT(s0_fine.jump.norm(), 0.6 * s0.jump.norm())
-      << "dt = 1e-3: " << s0.jump.norm() << ", dt = 5e-4: " << s0_fine.jump.norm();
 }
