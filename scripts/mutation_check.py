@@ -160,8 +160,14 @@ def run(cmd, **kw):
     return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **kw)
 
 
+TARGETS = None  # None: everything; else the test binaries of --tests
+
+
 def build(tree, build_dir, jobs):
-    r = run(["cmake", "--build", build_dir, "-j", str(jobs)])
+    cmd = ["cmake", "--build", build_dir, "-j", str(jobs)]
+    if TARGETS:
+        cmd += ["--target"] + TARGETS
+    r = run(cmd)
     if r.returncode != 0:
         tail = "\n".join(r.stdout.splitlines()[-30:])
         return False, tail
@@ -171,7 +177,7 @@ def build(tree, build_dir, jobs):
 def test_binaries(build_dir):
     d = os.path.join(build_dir, "tests")
     return sorted(os.path.join(d, f) for f in os.listdir(d)
-                  if f.startswith("test_") and os.access(os.path.join(d, f), os.X_OK)
+                  if f.startswith("test_") and (not TARGETS or f in TARGETS) and os.access(os.path.join(d, f), os.X_OK)
                   and os.path.isfile(os.path.join(d, f)))
 
 
@@ -212,10 +218,15 @@ def main():
                          "of it (no copy, no first build; every file is restored after its "
                          "mutation, also on error or Ctrl-C). Only for a tree nobody else is "
                          "editing meanwhile")
+    ap.add_argument("--tests", nargs="*",
+                    help="build and run only these test binaries (a quicker, partial table: "
+                         "'caught by' then lists only tests among them)")
     ap.add_argument("--build-only", action="store_true",
                     help="only sync and build the work copy (to prepare a later run)")
     ap.add_argument("--timeout", type=float, default=1200.0, help="per test binary, seconds")
     args = ap.parse_args()
+    global TARGETS
+    TARGETS = args.tests or None
 
     mutations = [m for m in MUTATIONS if not args.only or m.name in args.only]
     if args.only and len(mutations) != len(args.only):
