@@ -190,7 +190,8 @@ def run_binary(path, timeout):
         r = run([path, "--gtest_brief=1"], timeout=timeout, cwd=os.path.dirname(path))
     except subprocess.TimeoutExpired:
         return name, ["%s (timeout)" % name]
-    failed = sorted(set(FAILED.findall(r.stdout)))
+    # parameterised tests are reported as "Name, where GetParam() = ..."
+    failed = sorted(set(f.rstrip(",") for f in FAILED.findall(r.stdout)))
     if r.returncode != 0 and not failed:
         failed = ["%s (exit %d)" % (name, r.returncode)]
     return name, failed
