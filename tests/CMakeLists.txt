@@ -18,6 +18,15 @@ if(NOT HITRACK_SANITIZERS)
   target_compile_options(hitrack_core_checked PUBLIC -UNDEBUG)
   target_link_libraries(hitrack_core_checked PUBLIC Eigen3::Eigen)
   hitrack_target_warnings(hitrack_core_checked)
+  # the URDF loaders, for the allocation test's steps on a URDF model (its
+  # construction allocates; only the steps are counted)
+  get_target_property(hitrack_urdf_sources hitrack_urdf SOURCES)
+  add_library(hitrack_urdf_checked OBJECT EXCLUDE_FROM_ALL ${hitrack_urdf_sources})
+  target_link_libraries(hitrack_urdf_checked PUBLIC hitrack_core_checked
+    ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
+  target_include_directories(hitrack_urdf_checked SYSTEM PRIVATE
+    ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+  hitrack_target_warnings(hitrack_urdf_checked)
 endif()
 
 # ctest labels: "allocation" (the counting malloc cannot stand beside a
@@ -32,7 +41,7 @@ foreach(src ${HITRACK_TEST_SOURCES})
   elseif(name STREQUAL "test_allocation")
     set(label allocation)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE hitrack_core_checked)
+    target_link_libraries(${name} PRIVATE hitrack_core_checked hitrack_urdf_checked)
   else()
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE hitrack)
