@@ -189,21 +189,6 @@ inline const std::string kMixedUrdf = chain_urdf(
      UrdfJoint::fixed("flange", "hand", "ee", {"0 0.02 0.16", "0 0 0.3"}),
      UrdfJoint::fixed("tcp_offset", "ee", "tcp", {"0.01 0 0.03", ""})});
 
-/// The text of the file at `path` (empty if it cannot be read).
-inline std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-/// `xml` with the first `from` replaced by `to`, for the bad-input cases; fails
-/// the test if `from` is not there (the case would test nothing).
-inline std::string replaced(std::string xml, const std::string& from, const std::string& to) {
-  const std::size_t pos = xml.find(from);
-  EXPECT_NE(pos, std::string::npos) << "'" << from << "' not in the URDF";
-  if (pos != std::string::npos) xml.replace(pos, from.size(), to);
-  return xml;
-}
-
 /// Expects `m` to equal the closed-form `closed` (same M, C, g, and pose, J
 /// and J̇ of the frames base, link1, link2 and ee) to 1e-12 on random states.
 inline void expect_equals_planar_arm(RobotModel& closed, RobotModel& m) {

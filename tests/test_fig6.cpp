@@ -18,6 +18,7 @@
 #include "hitrack/math/orientation_error.hpp"
 #include "hitrack/reference/frame_trajectory.hpp"
 #include "hitrack/reference/hermite_joint_trajectory.hpp"
+#include "test_support.hpp"
 
 using namespace hitrack;
 
@@ -25,24 +26,12 @@ namespace {
 
 const std::string kScenarios = std::string(HITRACK_SOURCE_DIR) + "/scenarios";
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
+using test::replaced;
 
 // The scenario file with a shorter simulated horizon.
 Scenario shortened(const std::string& name, double duration, const std::string& from = "",
                    const std::string& to = "") {
-  std::string text = read_text(kScenarios + "/" + name + ".yaml");
+  std::string text = test::read_file(kScenarios + "/" + name + ".yaml");
   text = replaced(text, "simulation:\n  duration: 10.0",
                   "simulation:\n  duration: " + std::to_string(duration));
   if (!from.empty()) text = replaced(text, from, to);

@@ -20,6 +20,7 @@
 #include "hitrack/tools/staged_directory.hpp"
 #include "hitrack/tasks/joint_task.hpp"
 #include "hitrack/tasks/position_task.hpp"
+#include "test_support.hpp"
 
 namespace hitrack {
 namespace {
@@ -35,13 +36,7 @@ Eigen::Vector2d fig4_tip(const Eigen::Vector2d& q) {
 }
 
 // A small valid scenario, edited by each error test.
-const char* kBase = R"(
-robot:
-  planar:
-    links:
-      - {length: 0.5, mass: 3.0, com: 0.25, inertia: 0.0625}
-      - {length: 0.5, mass: 2.0, com: 0.25, inertia: 0.041666666666666664}
-trajectories:
+const std::string kBase = "\n" + test::fig4_arm_yaml() + R"(trajectories:
   qd:
     times: [0.0, 1.0]
     waypoints: [[-0.1, 1.2], [0.2, 0.6]]
@@ -509,14 +504,7 @@ TEST_F(RunRecorderTest, WritesTheLogAndTheSummary) {
 
   std::ifstream summary_file(dir_ / "summary.json");
   const nlohmann::json j = nlohmann::json::parse(summary_file);
-  EXPECT_EQ(j["scenario"], "short");
-  EXPECT_EQ(j["controller"], "hierarchical");
-  EXPECT_EQ(j["law"], "decoupled");
-  EXPECT_EQ(j["plant"], "model");
-  EXPECT_EQ(j["completed"], true);
-  EXPECT_TRUE(j["diverged_at"].is_null());
-  EXPECT_TRUE(j["stop_reason"].is_null());
-  EXPECT_DOUBLE_EQ(j["dt"].get<double>(), 0.001);
+  test::expect_completed_run_summary(j, "short");
   EXPECT_EQ(j["steps"].get<long>(), out.simulation.steps);
   EXPECT_DOUBLE_EQ(j["max_abs_tau"].get<double>(), out.simulation.max_abs_tau);
   ASSERT_EQ(j["tasks"].size(), 2u);

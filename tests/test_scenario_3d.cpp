@@ -9,6 +9,7 @@
 #include "hitrack/io/scenario.hpp"
 #include "hitrack/tasks/circle_tasks.hpp"
 #include "hitrack/tasks/gated_task.hpp"
+#include "test_support.hpp"
 
 using namespace hitrack;
 
@@ -16,19 +17,9 @@ namespace {
 
 const std::string kScenarios = std::string(HITRACK_SOURCE_DIR) + "/scenarios";
 
-std::string fig6_text() {
-  std::ifstream in(kScenarios + "/fig6.yaml");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string fig6_text() { return test::read_file(kScenarios + "/fig6.yaml"); }
 
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
+using test::replaced;
 
 void expect_error(const std::string& text, const std::string& key_path,
                   const std::string& message_part) {

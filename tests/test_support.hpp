@@ -4,7 +4,9 @@
 // and the Fig. 4 arm and run summaries as the scenario files and the recorder
 // write them.
 
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <memory>
 #include <numeric>
 #include <random>
@@ -109,5 +111,20 @@ inline Eigen::MatrixXd central_difference(
 }
 
 inline double max_abs(const Eigen::MatrixXd& A) { return A.size() ? A.cwiseAbs().maxCoeff() : 0.0; }
+
+/// The text of the file at `path` (empty if it cannot be read).
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+/// `text` with the first `from` replaced by `to`; fails the test if `from` is
+/// not there (the case built from it would test nothing).
+inline std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << "'" << from << "' not in the text";
+  if (pos != std::string::npos) text.replace(pos, from.size(), to);
+  return text;
+}
 
 }  // namespace hitrack::test
