@@ -22,8 +22,8 @@
 
 #include "commands.hpp"
 #include "hitrack/io/demo_manifest.hpp"
-#include "hitrack/tools/plot_runner.hpp"
 #include "hitrack/io/scenario.hpp"
+#include "hitrack/tools/plot_runner.hpp"
 #include "hitrack/tools/staged_directory.hpp"
 #include "run_support.hpp"
 

@@ -32,9 +32,9 @@
 #include <vector>
 
 #include "hitrack/control/hierarchy.hpp"
+#include "hitrack/control/tracking_law.hpp"
 #include "hitrack/io/scenario.hpp"
 #include "hitrack/math/truncated_gram_pinv.hpp"
-#include "hitrack/control/tracking_law.hpp"
 #include "hitrack/sim/simulator.hpp"
 
 namespace {
@@ -107,9 +107,8 @@ const Recorded& recorded(const std::string& name) {
 void label(benchmark::State& state, const Recorded& r) {
   int m = 0;
   for (int d : r.dims) m += d;
-  state.SetLabel("n=" + std::to_string(r.q.front().size()) + " m=" + std::to_string(m) +
-                 " tasks=" + std::to_string(r.dims.size()) + " states=" +
-                 std::to_string(r.t.size()));
+  state.SetLabel("n=" + std::to_string(r.q.front().size()) + " m=" + std::to_string(m) + " tasks=" +
+                 std::to_string(r.dims.size()) + " states=" + std::to_string(r.t.size()));
 }
 
 void control_step(benchmark::State& state, const std::string& scenario) {
@@ -158,8 +157,7 @@ void task_phase(benchmark::State& state, const std::string& scenario, int what) 
         x.segment(o, mi) = stack[i].task->value();
       }
       if (what != 2)
-        stack[i].reference->evaluate(t, xd.segment(o, mi), xdv.segment(o, mi),
-                                     xdd.segment(o, mi));
+        stack[i].reference->evaluate(t, xd.segment(o, mi), xdv.segment(o, mi), xdd.segment(o, mi));
       if (what != 1)
         stack[i].task->difference(x.segment(o, mi), xd.segment(o, mi), err.segment(o, mi));
     }
@@ -258,27 +256,26 @@ const bool registered = [] {
                                  [name](benchmark::State& st) { control_step(st, name); });
     benchmark::RegisterBenchmark((prefix + "/model").c_str(),
                                  [name](benchmark::State& st) { model_phase(st, name); });
-    benchmark::RegisterBenchmark((prefix + "/tasks").c_str(),
-                                 [name](benchmark::State& st) { task_phase(st, name, 0); })
-        ->UseManualTime();
-    benchmark::RegisterBenchmark((prefix + "/references").c_str(),
-                                 [name](benchmark::State& st) { task_phase(st, name, 1); })
-        ->UseManualTime();
-    benchmark::RegisterBenchmark((prefix + "/task_updates").c_str(),
-                                 [name](benchmark::State& st) { task_phase(st, name, 2); })
-        ->UseManualTime();
-    benchmark::RegisterBenchmark((prefix + "/hierarchy").c_str(),
-                                 [name](benchmark::State& st) {
-                                   hierarchy_phase(st, name, hitrack::Hierarchy::Kernel::automatic);
-                                 });
+    benchmark::RegisterBenchmark((prefix + "/tasks").c_str(), [name](benchmark::State& st) {
+      task_phase(st, name, 0);
+    })->UseManualTime();
+    benchmark::RegisterBenchmark((prefix + "/references").c_str(), [name](benchmark::State& st) {
+      task_phase(st, name, 1);
+    })->UseManualTime();
+    benchmark::RegisterBenchmark((prefix + "/task_updates").c_str(), [name](benchmark::State& st) {
+      task_phase(st, name, 2);
+    })->UseManualTime();
+    benchmark::RegisterBenchmark((prefix + "/hierarchy").c_str(), [name](benchmark::State& st) {
+      hierarchy_phase(st, name, hitrack::Hierarchy::Kernel::automatic);
+    });
     // the same with the run-time-size kernel (no difference where n has none)
     benchmark::RegisterBenchmark((prefix + "/hierarchy_dynamic").c_str(),
                                  [name](benchmark::State& st) {
                                    hierarchy_phase(st, name, hitrack::Hierarchy::Kernel::dynamic);
                                  });
-    benchmark::RegisterBenchmark((prefix + "/law").c_str(),
-                                 [name](benchmark::State& st) { law_phase(st, name); })
-        ->UseManualTime();
+    benchmark::RegisterBenchmark((prefix + "/law").c_str(), [name](benchmark::State& st) {
+      law_phase(st, name);
+    })->UseManualTime();
   }
   // per-task eigenproblem inside the hierarchy: m_i = 1, 3, 7 as in fig6
   for (int m : {1, 3, 7})

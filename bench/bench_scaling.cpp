@@ -57,8 +57,7 @@ std::string chain_urdf(int n) {
                   "      <inertia ixx=\"%g\" iyy=\"%g\" izz=\"%g\" ixy=\"0\" ixz=\"0\" "
                   "iyz=\"0\"/></inertial>\n"
                   "  </link>\n",
-                  k, parent.c_str(), k, offset, axes[(k - 1) % 3], k, 0.5 * L, mass, I, I,
-                  I_axis);
+                  k, parent.c_str(), k, offset, axes[(k - 1) % 3], k, 0.5 * L, mass, I, I, I_axis);
     xml += buffer;
   }
   std::snprintf(buffer, sizeof buffer,

@@ -30,7 +30,9 @@ stage "Release tests"
 if [[ ${SKIP_SANITIZE:-0} != 1 ]]; then
   stage "Debug + ASan/UBSan build (clang, -Werror)"
   sbuild=${SANITIZE_BUILD_DIR:-$root/build-sanitize}
-  cmake -S "$root" -B "$sbuild" -DCMAKE_BUILD_TYPE=Debug \
+  # Debug keeps every assertion (Eigen's and HITRACK_ASSERT); -O1 keeps the
+  # closed-loop tests' running time within a few times the Release one
+  cmake -S "$root" -B "$sbuild" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
     -DHITRACK_SANITIZERS=address,undefined -DHITRACK_WARNINGS_AS_ERRORS=ON \
     -DHITRACK_BUILD_BENCHMARKS=OFF >/dev/null

@@ -10,8 +10,8 @@
 
 #include <Eigen/Cholesky>
 
-#include "hitrack/math/truncated_pinv.hpp"
 #include "hitrack/control/stack_decomposition.hpp"
+#include "hitrack/math/truncated_pinv.hpp"
 
 namespace hitrack::test {
 
@@ -61,9 +61,9 @@ class SvdHierarchy final : public TaskSpaceDecomposition {
 };
 
 inline bool SvdHierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
-                        const Eigen::Ref<const Eigen::MatrixXd>& Mdot,
-                        const Eigen::Ref<const Eigen::MatrixXd>& J,
-                        const Eigen::Ref<const Eigen::MatrixXd>& Jdot) {
+                                  const Eigen::Ref<const Eigen::MatrixXd>& Mdot,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& J,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& Jdot) {
   const int n = dof_, r = layout_.count();
   StackDecomposition& out = result_;
 

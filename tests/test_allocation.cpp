@@ -164,8 +164,7 @@ TEST(Allocation, ReferencesSharingOneJointTrajectoryAllocateNothing) {
 // in each.
 TEST(Allocation, StacksOfEverySizeClassAllocateNothing) {
   std::mt19937 rng(31);
-  for (const auto& [n, dims] :
-       std::vector<std::pair<int, std::vector<int>>>{
+  for (const auto& [n, dims] : std::vector<std::pair<int, std::vector<int>>>{
            {12, {3, 4, 12}}, {20, {12, 20}}, {7, {3, 2, 7}}, {6, {3, 2, 6}}}) {
     const StackLayout layout(dims);
     const int m = layout.total;

@@ -249,7 +249,8 @@ TEST(Hierarchy, DerivativesMatchCentralDifferencesAtFixedRank) {
 // configurations (the two round-off floors differ).
 TEST(Hierarchy, AgreesWithTheSvdTranscription) {
   std::mt19937 rng(23);
-  int compared = 0, truncated = 0, skipped_tasks = 0, factored_tasks = 0, spent_tasks = 0, compiled = 0;
+  int compared = 0, truncated = 0, skipped_tasks = 0, factored_tasks = 0, spent_tasks = 0,
+      compiled = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const int n = 2 + trial % 6;
     RandomStack s = random_stack(rng, n);
@@ -268,15 +269,16 @@ TEST(Hierarchy, AgreesWithTheSvdTranscription) {
     if (near) continue;
     ++compared;
     // both compiled forms: for n = 6, 7 `automatic` runs the kernel compiled for that n
-    for (const Hierarchy::Kernel kernel : {Hierarchy::Kernel::automatic, Hierarchy::Kernel::dynamic}) {
+    for (const Hierarchy::Kernel kernel :
+         {Hierarchy::Kernel::automatic, Hierarchy::Kernel::dynamic}) {
       Hierarchy fast(n, s.layout, eps, kernel);
       ASSERT_TRUE(fast.compute(e.M, e.Mdot, e.J, e.Jdot));
       const bool fixed = kernel == Hierarchy::Kernel::automatic && (n == 6 || n == 7);
       ASSERT_EQ(fast.compiled_dof(), fixed ? n : -1);
       compiled += fixed;
       const StackDecomposition& a = fast.result();
-      const std::string where = std::string(fixed ? "compiled n" : "run-time n") + ", trial " +
-                                std::to_string(trial);
+      const std::string where =
+          std::string(fixed ? "compiled n" : "run-time n") + ", trial " + std::to_string(trial);
       ASSERT_EQ(a.ranks, b.ranks) << where;
       EXPECT_EQ(a.total_rank, b.total_rank);
       auto close = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
@@ -327,13 +329,17 @@ TEST(Hierarchy, AgreesWithTheSvdTranscription) {
 TEST(Hierarchy, AgreesWithTheSvdTranscriptionOnLargeRandomStacks) {
   std::mt19937 rng(24);
   int factored = 0;
-  for (const auto& [n, dims] : std::vector<std::pair<int, std::vector<int>>>{
-           {12, {3, 4, 12}}, {20, {6, 6, 20}}, {20, {3, 20}}, {12, {2, 12, 12}}, {16, {8, 3, 16}}}) {
+  for (const auto& [n, dims] : std::vector<std::pair<int, std::vector<int>>>{{12, {3, 4, 12}},
+                                                                             {20, {6, 6, 20}},
+                                                                             {20, {3, 20}},
+                                                                             {12, {2, 12, 12}},
+                                                                             {16, {8, 3, 16}}}) {
     const StackLayout layout(dims);
     const Eigen::MatrixXd G = random_matrix(rng, n, n), S = random_matrix(rng, n, n);
     const Eigen::MatrixXd M = G * G.transpose() + n * Eigen::MatrixXd::Identity(n, n);
     const Eigen::MatrixXd Mdot = S + S.transpose();
-    Eigen::MatrixXd J = random_matrix(rng, layout.total, n), Jdot = random_matrix(rng, layout.total, n);
+    Eigen::MatrixXd J = random_matrix(rng, layout.total, n),
+                    Jdot = random_matrix(rng, layout.total, n);
     J.bottomRows(n).setIdentity();  // a final joint task
     Jdot.bottomRows(n).setZero();
     Hierarchy fast(n, layout, 0.05);

@@ -14,11 +14,11 @@
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 
-#include "hitrack/tools/model_check.hpp"
 #include "hitrack/model/kdl_model.hpp"
 #include "hitrack/model/native_model.hpp"
 #include "hitrack/model/planar_arm.hpp"
 #include "hitrack/sim/mujoco_model.hpp"
+#include "hitrack/tools/model_check.hpp"
 #include "robot_test_support.hpp"
 
 namespace hitrack {

@@ -17,9 +17,9 @@
 #include "hitrack/io/run_recorder.hpp"
 #include "hitrack/io/scenario.hpp"
 #include "hitrack/io/scenario_run.hpp"
-#include "hitrack/tools/staged_directory.hpp"
 #include "hitrack/tasks/joint_task.hpp"
 #include "hitrack/tasks/position_task.hpp"
+#include "hitrack/tools/staged_directory.hpp"
 #include "test_support.hpp"
 
 namespace hitrack {

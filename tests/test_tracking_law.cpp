@@ -65,10 +65,10 @@ DenseLaw dense_law(const LawCase& c, const StackLayout& layout, const StackDecom
   for (int i = 0; i < layout.count(); ++i) {
     const int o = layout.offsets[i], mi = layout.dims[i];
     Kp.block(o, o, mi, mi) = gains[i].stiffness;
-    Dp.block(o, o, mi, mi) = gains[i].damping.size()
-                                 ? gains[i].damping
-                                 : Eigen::MatrixXd(gains[i].damping_factor *
-                                                   Lambda.block(o, o, mi, mi));
+    Dp.block(o, o, mi, mi) =
+        gains[i].damping.size()
+            ? gains[i].damping
+            : Eigen::MatrixXd(gains[i].damping_factor * Lambda.block(o, o, mi, mi));
   }
   const Eigen::MatrixXd& Pi = d.Pi;
   const Eigen::MatrixXd K = Pi * Kp * Pi, D = Pi * Dp * Pi;
@@ -81,10 +81,10 @@ DenseLaw dense_law(const LawCase& c, const StackLayout& layout, const StackDecom
   const Eigen::VectorXd w_dot = T.triangularView<Eigen::UnitLower>().solve(c.xdd - T_dot * w);
   const Eigen::VectorXd vr_dot =
       d.Pi_dot * w + Pi * w_dot - K_dot * c.err - K * (c.J * c.qd - c.xd);
-  const Eigen::VectorXd f = law == ControlLaw::Decoupled
-                                ? Eigen::VectorXd(Lambda * vr_dot + Gamma_d * r.v_r +
-                                                  (Gamma - Gamma_d) * r.v - D * r.s)
-                                : Eigen::VectorXd(Lambda * vr_dot + Gamma * r.v_r - D * r.s);
+  const Eigen::VectorXd f =
+      law == ControlLaw::Decoupled
+          ? Eigen::VectorXd(Lambda * vr_dot + Gamma_d * r.v_r + (Gamma - Gamma_d) * r.v - D * r.s)
+          : Eigen::VectorXd(Lambda * vr_dot + Gamma * r.v_r - D * r.s);
   r.tau = c.g + d.jbar.transpose() * f;
   return r;
 }
@@ -131,7 +131,8 @@ void expect_agree(const Evaluated& a, const DenseLaw& b, const std::string& wher
   EXPECT_TRUE(close(a.v, b.v)) << "v, " << where;
   EXPECT_TRUE(close(a.v_r, b.v_r)) << "v_r, " << where;
   EXPECT_TRUE(close(a.s, b.s)) << "s, " << where;
-  EXPECT_TRUE(close(a.tau, b.tau)) << "τ, " << where << "\n" << a.tau.transpose() << "\n"
+  EXPECT_TRUE(close(a.tau, b.tau)) << "τ, " << where << "\n"
+                                   << a.tau.transpose() << "\n"
                                    << b.tau.transpose();
 }
 
@@ -149,7 +150,7 @@ TEST(TrackingLaw, AgreesWithTheDenseTranscription) {
     const auto& [n, dims] = stacks[trial % stacks.size()];
     const StackLayout layout(dims);
     LawCase c = random_case(rng, n, layout.total);
-    if (trial % 3 == 1) c.J.row(layout.offsets[1]) = c.J.row(0);  // a repeated row
+    if (trial % 3 == 1) c.J.row(layout.offsets[1]) = c.J.row(0);               // a repeated row
     if (trial % 3 == 2) c.J.middleRows(layout.offsets[1], dims[1]).setZero();  // gated off
     const std::vector<LawGains> gains = random_gains(rng, layout);
     Hierarchy h(n, layout, 0.05);
@@ -188,9 +189,9 @@ TEST(TrackingLaw, AgreesWithTheDenseTranscriptionOnTheBaseline) {
                           T_dot = c.Jdot * d.jbar_pinv + c.J * d.jbar_pinv_dot;
     for (ControlLaw kind : {ControlLaw::Decoupled, ControlLaw::Feedforward}) {
       TrackingLaw law(n, layout, gains, kind);
-      expect_agree(evaluate(law, d, c), dense_law(c, layout, d, T, T_dot, gains, kind),
-                   std::string("baseline, ") + to_string(kind) + ", trial " +
-                       std::to_string(trial));
+      expect_agree(
+          evaluate(law, d, c), dense_law(c, layout, d, T, T_dot, gains, kind),
+          std::string("baseline, ") + to_string(kind) + ", trial " + std::to_string(trial));
     }
   }
 }

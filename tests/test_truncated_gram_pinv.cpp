@@ -41,8 +41,8 @@ Eigen::VectorXd spectrum(std::mt19937& rng, int count) {
 TEST(TruncatedGramPinv, GivesTheTruncatedInverseOfTheFactor) {
   std::mt19937 rng(5);
   const double eps = 0.05;
-  for (auto [m, n] : {std::pair{1, 7}, {2, 7}, {3, 7}, {3, 3}, {6, 7}, {7, 7}, {7, 4}, {10, 12},
-                      {12, 9}}) {
+  for (auto [m, n] :
+       {std::pair{1, 7}, {2, 7}, {3, 7}, {3, 3}, {6, 7}, {7, 7}, {7, 4}, {10, 12}, {12, 9}}) {
     const Path p = with_singular_values(rng, m, n, spectrum(rng, std::min(m, n)));
     const Eigen::MatrixXd A = p.A0;
     TruncatedPinv svd(m, n);
@@ -106,8 +106,7 @@ TEST(TruncatedGramPinv, FactorPathEqualsTheFullProblem) {
     const int rank = full.truncate(cut);
     ASSERT_EQ(factor.truncate(cut), rank);
     with_discarded += rank < d;
-    for (int a = 0; a < d; ++a)
-      EXPECT_NEAR(factor.eigenvalues()(a), full.eigenvalues()(a), 1e-12);
+    for (int a = 0; a < d; ++a) EXPECT_NEAR(factor.eigenvalues()(a), full.eigenvalues()(a), 1e-12);
     Eigen::MatrixXd a1(k, k), a2(k, k), b1(k, k), b2(k, k);
     full.pinv(a1);
     factor.pinv(a2);
@@ -133,7 +132,7 @@ TEST(TruncatedGramPinv, RepeatedRetainedEigenvaluesAndRankZero) {
   Kdot(2, 2) = 1.0;
   g.derivatives(Kdot, Kpd, Pid);
   EXPECT_LT(max_abs(Kpd + Kdot), 1e-14);  // d(K⁻¹) = −K⁻¹ K̇ K⁻¹ at K = E
-  EXPECT_LT(max_abs(Pid), 1e-14);          // Π = E stays E
+  EXPECT_LT(max_abs(Pid), 1e-14);         // Π = E stays E
 
   TruncatedGramPinv z(3);
   z.decompose(1e-4 * Eigen::MatrixXd::Identity(3, 3));

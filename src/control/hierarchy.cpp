@@ -25,9 +25,7 @@ bool Hierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
 
 Eigen::MatrixXd Hierarchy::projector(int i) const { return kernel_->projector(i); }
 Eigen::MatrixXd Hierarchy::projector_dot(int i) const { return kernel_->projector_dot(i); }
-void Hierarchy::jbar_dot(Eigen::Ref<Eigen::MatrixXd> out) const {
-  kernel_->jbar_dot(result_, out);
-}
+void Hierarchy::jbar_dot(Eigen::Ref<Eigen::MatrixXd> out) const { kernel_->jbar_dot(result_, out); }
 int Hierarchy::decomposed_tasks() const { return kernel_->decomposed; }
 int Hierarchy::factored_tasks() const { return kernel_->factored; }
 int Hierarchy::spent_tasks() const { return kernel_->spent; }

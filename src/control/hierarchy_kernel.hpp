@@ -16,9 +16,9 @@
 #include <Eigen/StdVector>
 
 #include "hitrack/common/assert.hpp"
+#include "hitrack/control/stack_decomposition.hpp"
 #include "hitrack/math/small_products.hpp"
 #include "hitrack/math/truncated_gram_pinv.hpp"
-#include "hitrack/control/stack_decomposition.hpp"
 
 namespace hitrack::detail {
 
@@ -86,10 +86,10 @@ class HierarchyKernel final : public HierarchyKernelBase {
   double threshold_;
   Eigen::LLT<MatNN> llt_;
   MatNN R_, Rinv_, Rinv_dot_, X_, nn_;  // n×n
-  MatNN Z_, C_;                          // basis of range(Q) (right columns), scratch
-  MatNN YU_, S_;                         // Y_i U_𝓡 and Y_i U_𝓡 Λ_𝓡^(−1/2) (first rank columns)
-  MatXN A_, scratch_rows_;               // max m_i × n: B_i Z, scratch
-  MatXN JR_, JRdot_;                     // m×n: B = J R⁻¹ and Ḃ for the whole stack
+  MatNN Z_, C_;                         // basis of range(Q) (right columns), scratch
+  MatNN YU_, S_;            // Y_i U_𝓡 and Y_i U_𝓡 Λ_𝓡^(−1/2) (first rank columns)
+  MatXN A_, scratch_rows_;  // max m_i × n: B_i Z, scratch
+  MatXN JR_, JRdot_;        // m×n: B = J R⁻¹ and Ḃ for the whole stack
   Vector<MatNN> Q_, Qdot_;  // r+1 weighted projectors
   std::vector<TruncatedGramPinv> gram_;
   mutable MatXN jbar_dot_rows_;  // max m_i × n: scratch of jbar_dot()
@@ -234,10 +234,18 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     // the task's products with its dimension fixed at compile time where it
     // is a common one (1, 2, 3, 6 or n)
     switch (mi) {
-      case 1: decompose_task<1>(i, free, out); break;
-      case 2: decompose_task<2>(i, free, out); break;
-      case 3: decompose_task<3>(i, free, out); break;
-      case 6: decompose_task<6>(i, free, out); break;
+      case 1:
+        decompose_task<1>(i, free, out);
+        break;
+      case 2:
+        decompose_task<2>(i, free, out);
+        break;
+      case 3:
+        decompose_task<3>(i, free, out);
+        break;
+      case 6:
+        decompose_task<6>(i, free, out);
+        break;
       default:
         if (mi == N)
           decompose_task<N>(i, free, out);
@@ -258,8 +266,8 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   const MatNN& Qd = Qdot_[i];
   Eigen::Map<MatNM> Y(Y_[i].data(), n, mi), Yd(Ydot_[i].data(), n, mi), W(W_[i].data(), n, mi),
       Wd(Wdot_[i].data(), n, mi);
-  Eigen::Map<MatMM> K(K_[i].data(), mi, mi), Kd(Kdot_[i].data(), mi, mi),
-      Kp(Kp_[i].data(), mi, mi), Kpd(Kpdot_[i].data(), mi, mi);
+  Eigen::Map<MatMM> K(K_[i].data(), mi, mi), Kd(Kdot_[i].data(), mi, mi), Kp(Kp_[i].data(), mi, mi),
+      Kpd(Kpdot_[i].data(), mi, mi);
   Eigen::Map<MatNX> jbar_pinv(out.jbar_pinv.data(), n, layout_.total),
       jbar_pinv_dot(out.jbar_pinv_dot.data(), n, layout_.total);
 
@@ -275,7 +283,7 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   // as d outer products of vectors of compile-time size, a_k = B_i z_k.
   const int d = free;
   const bool factor = d >= 1 && d < mi && d <= TruncatedGramPinv::kSmallCapacity;
-  auto z = [&](int k) { return Z_.col(n - d + k); };  // z_k (n)
+  auto z = [&](int k) { return Z_.col(n - d + k); };                           // z_k (n)
   auto col = [&](MatXN& S, int k) { return S.col(k).template head<Mi>(mi); };  // (m_i)
   auto A = A_.topLeftCorner(mi, d);
   if (factor)
@@ -336,8 +344,8 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   const double floor = std::max(mi, n) * std::numeric_limits<double>::epsilon() * largest;
   const int rank = g.truncate(std::max(threshold_ * threshold_, floor));
   out.ranks[i] = rank;
-  out.smallest_retained[i] = rank > 0 ? std::sqrt(g.eigenvalues()(rank - 1))
-                                      : std::numeric_limits<double>::infinity();
+  out.smallest_retained[i] =
+      rank > 0 ? std::sqrt(g.eigenvalues()(rank - 1)) : std::numeric_limits<double>::infinity();
   out.largest_discarded[i] =
       rank < mi && g.eigenvalues()(rank) > floor ? std::sqrt(g.eigenvalues()(rank)) : 0.0;
   if (rank == 0) {  // everything truncated: as a skipped task, diagnostics kept

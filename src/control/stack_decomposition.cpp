@@ -29,8 +29,8 @@ StackLayout::StackLayout(std::vector<int> d) : dims(std::move(d)) {
 }
 
 void form_transformation(const StackLayout& layout, const Eigen::Ref<const Eigen::MatrixXd>& J,
-                         const Eigen::Ref<const Eigen::MatrixXd>& Jdot,
-                         const StackDecomposition& d, Eigen::MatrixXd& T, Eigen::MatrixXd& T_dot) {
+                         const Eigen::Ref<const Eigen::MatrixXd>& Jdot, const StackDecomposition& d,
+                         Eigen::MatrixXd& T, Eigen::MatrixXd& T_dot) {
   const int m = layout.total;
   T.noalias() = J * d.jbar_pinv;
   T_dot.noalias() = Jdot * d.jbar_pinv;

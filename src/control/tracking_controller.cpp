@@ -195,8 +195,7 @@ std::unique_ptr<TrackingController> make_tracker(const char* factory, const char
                                                  std::vector<StackEntry> stack, ControlLaw law,
                                                  double parameter) {
   if (!model) throw std::invalid_argument(std::string(factory) + ": no robot model");
-  auto dec =
-      std::make_unique<Decomposition>(model->dof(), StackLayout(dims_of(stack)), parameter);
+  auto dec = std::make_unique<Decomposition>(model->dof(), StackLayout(dims_of(stack)), parameter);
   return std::make_unique<TrackingController>(name, std::move(model), std::move(stack),
                                               std::move(dec), law);
 }

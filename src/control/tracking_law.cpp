@@ -149,9 +149,12 @@ void TrackingLaw::task_terms(Pass<N>& L, int i, const LawInputs& in, const LawOu
 void TrackingLaw::evaluate(const StackDecomposition& d, const LawInputs& in,
                            const LawOutputs& out) {
   switch (static_cast<int>(nv_.rows())) {
-    case 6: return evaluate_sized<6>(d, in, out);
-    case 7: return evaluate_sized<7>(d, in, out);
-    default: return evaluate_sized<Eigen::Dynamic>(d, in, out);
+    case 6:
+      return evaluate_sized<6>(d, in, out);
+    case 7:
+      return evaluate_sized<7>(d, in, out);
+    default:
+      return evaluate_sized<Eigen::Dynamic>(d, in, out);
   }
 }
 
@@ -172,10 +175,18 @@ void TrackingLaw::evaluate_sized(const StackDecomposition& d, const LawInputs& i
   // with the block sizes fixed at compile time for the common task dimensions
   for (int i = 0; i < layout_.count(); ++i) {
     switch (layout_.dims[i]) {
-      case 1: task_terms<N, 1>(L, i, in, out); break;
-      case 2: task_terms<N, 2>(L, i, in, out); break;
-      case 3: task_terms<N, 3>(L, i, in, out); break;
-      case 6: task_terms<N, 6>(L, i, in, out); break;
+      case 1:
+        task_terms<N, 1>(L, i, in, out);
+        break;
+      case 2:
+        task_terms<N, 2>(L, i, in, out);
+        break;
+      case 3:
+        task_terms<N, 3>(L, i, in, out);
+        break;
+      case 6:
+        task_terms<N, 6>(L, i, in, out);
+        break;
       default:
         if (layout_.dims[i] == N)
           task_terms<N, N>(L, i, in, out);

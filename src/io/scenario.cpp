@@ -137,8 +137,8 @@ void read_robot(const YamlValue& v, const fs::path& base_directory, Scenario& s)
   }
   try {
     if (s.robot.backend == "kdl")
-      s.model = std::make_shared<KdlModel>(s.robot.urdf_path, s.robot.base, s.robot.tip,
-                                           s.robot.gravity);
+      s.model =
+          std::make_shared<KdlModel>(s.robot.urdf_path, s.robot.base, s.robot.tip, s.robot.gravity);
     else
       s.model = std::make_shared<NativeModel>(s.robot.urdf_path, s.robot.base, s.robot.tip,
                                               s.robot.gravity);

@@ -36,8 +36,8 @@ TruncatedGramPinv::TruncatedGramPinv(int dim)
     small_input_.setZero(dim, dim);
   } else {
     large_input_.setZero(dim, dim);
-    large_ = Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::NoQRPreconditioner>(dim, dim,
-                                                                           Eigen::ComputeFullU);
+    large_ =
+        Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::NoQRPreconditioner>(dim, dim, Eigen::ComputeFullU);
   }
   for (Eigen::MatrixXd* A : {&H_, &X_, &Y_, &W_}) A->setZero(dim, dim);
   AV_.setZero(dim, kSmallCapacity);
@@ -50,7 +50,8 @@ void TruncatedGramPinv::small_eigen(const SmallMatrix& G, Vectors&& V, int optio
   if (k == 2) return fixed_size_eigen<2>(G, lambda_, V, options);
   if (k == 3) return fixed_size_eigen<3>(G, lambda_, V, options);
   small_.compute(G, options);
-  for (int a = 0; a < k; ++a) lambda_(a) = small_.eigenvalues()(k - 1 - a);  // ascending → descending
+  for (int a = 0; a < k; ++a)
+    lambda_(a) = small_.eigenvalues()(k - 1 - a);  // ascending → descending
   if (options == Eigen::ComputeEigenvectors)
     for (int a = 0; a < k; ++a) V.col(a) = small_.eigenvectors().col(k - 1 - a);
 }

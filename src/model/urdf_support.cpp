@@ -60,12 +60,10 @@ Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
 }
 
 const char* joint_type_name(int type) {
-  static constexpr EnumName<int> kJointTypeNames[] = {{urdf::Joint::REVOLUTE, "revolute"},
-                                                      {urdf::Joint::CONTINUOUS, "continuous"},
-                                                      {urdf::Joint::PRISMATIC, "prismatic"},
-                                                      {urdf::Joint::FLOATING, "floating"},
-                                                      {urdf::Joint::PLANAR, "planar"},
-                                                      {urdf::Joint::FIXED, "fixed"}};
+  static constexpr EnumName<int> kJointTypeNames[] = {
+      {urdf::Joint::REVOLUTE, "revolute"},   {urdf::Joint::CONTINUOUS, "continuous"},
+      {urdf::Joint::PRISMATIC, "prismatic"}, {urdf::Joint::FLOATING, "floating"},
+      {urdf::Joint::PLANAR, "planar"},       {urdf::Joint::FIXED, "fixed"}};
   return enum_name(type, kJointTypeNames);
 }
 

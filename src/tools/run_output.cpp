@@ -1,7 +1,7 @@
 #include "hitrack/tools/run_output.hpp"
 
-#include "hitrack/tools/plot_runner.hpp"
 #include "hitrack/io/run_recorder.hpp"
+#include "hitrack/tools/plot_runner.hpp"
 #include "hitrack/tools/staged_directory.hpp"
 
 namespace hitrack {

@@ -3,6 +3,7 @@
 // this tooling header moved to hitrack/tools/ with the hitrack_tools library.
 // Include <hitrack/tools/plot_runner.hpp> instead; this header will be removed.
 #ifndef HITRACK_NO_DEPRECATED_HEADER_WARNINGS
-#pragma GCC warning "hitrack/io/plot_runner.hpp is deprecated: include hitrack/tools/plot_runner.hpp"
+#pragma GCC warning \
+    "hitrack/io/plot_runner.hpp is deprecated: include hitrack/tools/plot_runner.hpp"
 #endif
 #include "hitrack/tools/plot_runner.hpp"

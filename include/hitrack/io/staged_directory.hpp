@@ -3,6 +3,7 @@
 // this tooling header moved to hitrack/tools/ with the hitrack_tools library.
 // Include <hitrack/tools/staged_directory.hpp> instead; this header will be removed.
 #ifndef HITRACK_NO_DEPRECATED_HEADER_WARNINGS
-#pragma GCC warning "hitrack/io/staged_directory.hpp is deprecated: include hitrack/tools/staged_directory.hpp"
+#pragma GCC warning \
+    "hitrack/io/staged_directory.hpp is deprecated: include hitrack/tools/staged_directory.hpp"
 #endif
 #include "hitrack/tools/staged_directory.hpp"
