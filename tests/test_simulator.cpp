@@ -115,9 +115,10 @@ TEST(Simulator, RejectsBadSettingsAndAPlantOfAnotherSize) {
     expect_message<std::invalid_argument>([&] { simulate(*c, plant, st); },
                                           {"simulate", "duration", ">= 0"});
   }
-  auto arm3 = std::make_shared<PlanarArm>(
-      PlanarArmParameters{{fig4_arm()->parameters().links[0], fig4_arm()->parameters().links[0],
-                           fig4_arm()->parameters().links[1]}});
+  PlanarArmParameters three_links;
+  three_links.links = {fig4_arm()->parameters().links[0], fig4_arm()->parameters().links[0],
+                       fig4_arm()->parameters().links[1]};
+  auto arm3 = std::make_shared<PlanarArm>(three_links);
   ModelPlant plant3(*arm3, Integrator::Euler);
   plant3.reset(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   expect_message<std::invalid_argument>([&] { simulate(*c, plant3, SimulationSettings{}); },
