@@ -25,7 +25,7 @@ const std::string kSource = HITRACK_SOURCE_DIR;
 
 std::string shell_word(const fs::path& p) { return "'" + p.string() + "'"; }
 
-std::string read_text(const fs::path& p) { return test::read_file(p.string()); }
+std::string read_text(const fs::path& p) { return hitrack::test::read_file(p.string()); }
 
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream in(p);
