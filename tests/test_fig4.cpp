@@ -49,6 +49,20 @@ Fig4Run run(const Scenario& s) {
 
 Fig4Run run(const std::string& name) { return run(scenario(name)); }
 
+// (d)'s outcome, whichever law: the run completes, both tasks converge, and
+// the Cartesian task did pass through the singularity (rank 1) and back.
+void expect_tracks_the_whole_trajectory(const Fig4Run& r) {
+  const SimulationResult& sim = r.outcome.simulation;
+  EXPECT_TRUE(sim.completed) << sim.stop_reason;
+  ASSERT_EQ(r.outcome.tasks.size(), 2u);
+  EXPECT_LT(r.outcome.tasks[0].final_error, 1e-3);
+  EXPECT_LT(r.max_error_after_1s, 1e-3);
+  EXPECT_LT(r.max_joint_error_after_1s, 1e-2);
+  EXPECT_LT((r.q_final - r.q_desired_final).norm(), 1e-3);
+  EXPECT_EQ(r.min_rank_task1, 1);
+  EXPECT_GE(r.outcome.tasks[0].rank_changes, 2);
+}
+
 // The torque of exact tracking, the inverse dynamics of q_d: with the tasks'
 // references mapped from q_d (compatible, footnote 3) and rank(J̄) = n, both
 // laws reduce to it when x̃ = 0 and s = 0, whatever the ranks of the tasks.
@@ -136,14 +150,7 @@ TEST(Fig4, CartesianOnlyPassesTheSingularityButLeavesThePath) {
 TEST(Fig4, CartesianThenJointTracksTheWholeTrajectory) {
   const Fig4Run r = run("fig4d");
   const SimulationResult& sim = r.outcome.simulation;
-  EXPECT_TRUE(sim.completed) << sim.stop_reason;
-  ASSERT_EQ(r.outcome.tasks.size(), 2u);
-  EXPECT_LT(r.outcome.tasks[0].final_error, 1e-3);
-  EXPECT_LT(r.max_error_after_1s, 1e-3);
-  EXPECT_LT(r.max_joint_error_after_1s, 1e-2);
-  EXPECT_LT((r.q_final - r.q_desired_final).norm(), 1e-3);
-  EXPECT_EQ(r.min_rank_task1, 1);  // it did pass through the singularity
-  EXPECT_GE(r.outcome.tasks[0].rank_changes, 2);
+  expect_tracks_the_whole_trajectory(r);
   EXPECT_LT(sim.max_abs_tau, 100.0);  // no torque spike (compare (c))
 }
 
@@ -167,16 +174,8 @@ TEST(Fig4, CartesianThenJointTracksTheWholeTrajectoryWithLaw22) {
   Scenario s = scenario("fig4d");
   s.controller_settings.law = ControlLaw::Feedforward;
   const Fig4Run r = run(s);
-  const SimulationResult& sim = r.outcome.simulation;
   EXPECT_EQ(r.outcome.law, "feedforward");
-  EXPECT_TRUE(sim.completed) << sim.stop_reason;
-  ASSERT_EQ(r.outcome.tasks.size(), 2u);
-  EXPECT_LT(r.outcome.tasks[0].final_error, 1e-3);
-  EXPECT_LT(r.max_error_after_1s, 1e-3);
-  EXPECT_LT(r.max_joint_error_after_1s, 1e-2);
-  EXPECT_LT((r.q_final - r.q_desired_final).norm(), 1e-3);
-  EXPECT_EQ(r.min_rank_task1, 1);
-  EXPECT_GE(r.outcome.tasks[0].rank_changes, 2);
+  expect_tracks_the_whole_trajectory(r);
 }
 
 // (d), no torque spike at the singular instant, measured where it would be:
