@@ -204,6 +204,23 @@ TEST(Simulator, WallClockBudgetStopsTheRunWithoutCallingItDiverged) {
   expect_stop(run(*c, plant, st), "wall_clock", 0.0, false);
 }
 
+namespace {
+// A reference that turns to `value` at `switch_time`, in a closed loop from q0
+// at rest (Euler, 1 ms): the run stops with `reason` at `stop_at`, and the
+// largest command it reports is finite.
+void expect_closed_loop_stops(double value, double switch_time, const char* reason,
+                              double stop_at) {
+  auto c = joint_controller(std::make_shared<SwitchingReference>(kQ0, switch_time, value));
+  ModelPlant plant(c->model(), Integrator::Euler);
+  plant.reset(kQ0, Eigen::Vector2d::Zero());
+  SimulationSettings st;
+  st.dt = 1e-3;
+  const RunRecord r = run(*c, plant, st);
+  expect_stop(r, reason, stop_at, true);
+  EXPECT_TRUE(std::isfinite(r.result.max_abs_tau));
+}
+}  // namespace
+
 // A reference that turns NaN: the controller reports non_finite_input, keeps
 // the last valid command, and the run stops there.
 TEST(Simulator, NonFiniteReferenceStopsTheRunAndKeepsTheLastCommand) {
@@ -215,14 +232,7 @@ TEST(Simulator, NonFiniteReferenceStopsTheRunAndKeepsTheLastCommand) {
   EXPECT_EQ(c->diagnostics().status, StepStatus::non_finite_input);
   EXPECT_EQ(tau, tau_good);
 
-  auto fresh = joint_controller(std::make_shared<SwitchingReference>(kQ0, 0.0495, kNaN));
-  ModelPlant plant(fresh->model(), Integrator::Euler);
-  plant.reset(kQ0, Eigen::Vector2d::Zero());
-  SimulationSettings st;
-  st.dt = 1e-3;
-  const RunRecord r = run(*fresh, plant, st);
-  expect_stop(r, "non_finite_input", 0.05, true);
-  EXPECT_TRUE(std::isfinite(r.result.max_abs_tau));
+  expect_closed_loop_stops(kNaN, 0.0495, "non_finite_input", 0.05);
 }
 
 // A finite reference so large that K′ x̃ overflows: every input is finite, the
@@ -239,12 +249,5 @@ TEST(Simulator, NonFiniteCommandStopsTheRunAndKeepsTheLastCommand) {
   EXPECT_EQ(tau, tau_good);
   EXPECT_TRUE(c->diagnostics().x_desired.allFinite());
 
-  auto fresh = joint_controller(std::make_shared<SwitchingReference>(kQ0, 0.0195, huge));
-  ModelPlant plant(fresh->model(), Integrator::Euler);
-  plant.reset(kQ0, Eigen::Vector2d::Zero());
-  SimulationSettings st;
-  st.dt = 1e-3;
-  const RunRecord r = run(*fresh, plant, st);
-  expect_stop(r, "non_finite_output", 0.02, true);
-  EXPECT_TRUE(std::isfinite(r.result.max_abs_tau));
+  expect_closed_loop_stops(huge, 0.0195, "non_finite_output", 0.02);
 }
