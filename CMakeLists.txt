@@ -11,6 +11,7 @@ endif()
 
 option(HITRACK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HITRACK_BUILD_BENCHMARKS "Build the Google Benchmark binary" ON)
+option(HITRACK_BUILD_PYTHON "Build the Python module (pybind11, numpy)" ON)
 
 include(GNUInstallDirs)
 
@@ -78,6 +79,11 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/hitrackConfigVersion.cmak
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/hitrackConfig.cmake ${PROJECT_BINARY_DIR}/hitrackConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hitrack)
+
+# ---------------------------------------------------------------- Python module
+if(HITRACK_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # ---------------------------------------------------------------- tests and benchmarks
 if(HITRACK_BUILD_TESTS)

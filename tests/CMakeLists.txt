@@ -60,9 +60,16 @@ foreach(src ${HITRACK_TEST_SOURCES})
 endforeach()
 
 # The installed package is usable from an outside project (find_package(hitrack)).
+# With the Python module, the installed package is also imported from the prefix.
+set(hitrack_package_python_args)
+if(HITRACK_BUILD_PYTHON)
+  set(hitrack_package_python_args -DPYTHON=${Python3_EXECUTABLE}
+    -DPYTHON_DIR=${HITRACK_PYTHON_INSTALL_DIR})
+endif()
 add_test(NAME package_find_package
   COMMAND ${CMAKE_COMMAND}
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+    ${hitrack_package_python_args}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_package.cmake)
 set_tests_properties(package_find_package PROPERTIES TIMEOUT 600 LABELS package)
 
@@ -71,3 +78,18 @@ add_test(NAME package_core_dependencies
   COMMAND ${CMAKE_COMMAND} -DCORE_LIBRARY=$<TARGET_FILE:hitrack_core>
     -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_core_dependencies.cmake)
 set_tests_properties(package_core_dependencies PROPERTIES LABELS package)
+
+# The Python tests (pytest, Debian's interpreter), a ctest each so that they run
+# in parallel with the rest: the package from the build tree (build/python),
+# the command-line tool for the message comparison, no display for matplotlib.
+if(HITRACK_BUILD_PYTHON)
+  file(GLOB HITRACK_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(src ${HITRACK_PYTHON_TESTS})
+    get_filename_component(name ${src} NAME_WE)
+    add_test(NAME python_${name}
+      COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${src}
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(python_${name} PROPERTIES LABELS python TIMEOUT 900
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;HITRACK_CLI=$<TARGET_FILE:hitrack_cli>;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()
