@@ -10,6 +10,7 @@ def log_frame(result):
     StepStatus name). Raises ImportError without pandas, ValueError for a run
     without a log.
     """
+    import numpy as np
     import pandas as pd
 
     from ._hitrack import StepStatus
@@ -34,7 +35,7 @@ def log_frame(result):
         columns[prefix + "error"] = log["error_norm"][:, i]
         columns[prefix + "rank"] = log["ranks"][:, i]
         gate = log["gate"][:, i]
-        if not all(g != g for g in gate):  # NaN throughout: not a gated task
+        if not np.isnan(gate).all():  # NaN throughout: not a gated task
             columns[prefix + "gate"] = gate
         offset += dim
     columns["s_norm"] = log["s_norm"]
