@@ -351,3 +351,12 @@ def test_progress_is_reported_and_an_exception_in_it_stops_the_run(root):
         scenario.run(progress=stop)  # the final report at least is made
     # the scenario stays usable
     assert scenario.run(log=False).completed
+
+
+def test_the_readme_example_runs_and_tracks(root, capsys):
+    readme = (root / "README.md").read_text()
+    block = readme.split("## From Python", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
+    exec(compile(block, "README.md", "exec"), {})
+    completed, error = capsys.readouterr().out.split()
+    # 2 s after q_d comes to rest, with K' = 100, D' = 5Λ (footnote 7)
+    assert completed == "True" and float(error) < 1e-3
