@@ -16,14 +16,15 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev libqhull-dev libopengl-dev libgl-dev liborocos-kdl-dev liburdfdom-dev
   python3 python3-matplotlib python3-numpy
-  # the Python module (built for Debian's /usr/bin/python3)
-  python3-dev pybind11-dev
+  # the Python package (built for Debian's /usr/bin/python3; sweeps use pandas
+  # and PyYAML, Dask only when given a cluster)
+  python3-dev pybind11-dev python3-pandas python3-yaml
 )
 case "${1:-}" in
   --test) packages+=(clang libclang-rt-14-dev clang-format doxygen
                     # the Python tests: pytest, data frames, Dask sweeps, YAML variants,
                     # the type-stub check (mypy's stubtest)
-                    python3-pytest python3-pandas python3-distributed python3-yaml python3-mypy) ;;
+                    python3-pytest python3-distributed python3-mypy) ;;
   "") ;;
   *) echo "setup: unknown argument '$1' (expected nothing or --test)" >&2; exit 2 ;;
 esac

@@ -13,10 +13,7 @@ from ._hitrack import RunResult as _RunResult
 from ._hitrack import StepStatus as _StepStatus
 from ._log import log_frame as _log_frame
 
-try:
-    from .sweep import sweep  # noqa: F401
-except ImportError:  # pragma: no cover  (sweep.py not present in this build)
-    pass
+from .sweep import sweep  # noqa: F401
 
 __version__ = "0.1.0"
 

@@ -24,7 +24,7 @@ namespace {
 struct RunResult {
   bool completed = false;
   std::optional<double> stopped_at;
-  std::string stop_reason;
+  std::optional<std::string> stop_reason;  // None for a completed run
   bool diverged = false;
   long steps = 0;
   double max_abs_tau = 0.0;
@@ -37,7 +37,7 @@ RunResult make_result(const SimulationResult& s, double wall_seconds, const RunL
   RunResult r;
   r.completed = s.completed;
   r.stopped_at = s.stopped_at;
-  r.stop_reason = s.stop_reason;
+  if (!s.stop_reason.empty()) r.stop_reason = s.stop_reason;
   r.diverged = s.diverged;
   r.steps = s.steps;
   r.max_abs_tau = s.max_abs_tau;
