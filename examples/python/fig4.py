@@ -28,20 +28,15 @@ shows ((b) stops at the singularity, (c) and (d) complete), 1 otherwise.
 Usage: PYTHONPATH=build/python python3 examples/python/fig4.py [--out DIR]
 """
 
-import argparse
 import json
 import os
 import sys
 
 import numpy as np
 
-import matplotlib
+from example_support import argument_parser, pyplot as plt
 
-if "MPLBACKEND" not in os.environ and not os.environ.get("DISPLAY"):
-    matplotlib.use("Agg")  # no display: files only
-import matplotlib.pyplot as plt  # noqa: E402
-
-import hitrack  # noqa: E402
+import hitrack
 
 # The arm of scenarios/fig4*.yaml: two 0.5 m links in the horizontal plane
 # (no gravity), masses 3 and 2 kg, centres of mass mid-link, inertias about
@@ -209,9 +204,7 @@ def plot_errors(results, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", default=os.path.join("out", "python"),
-                        help="folder for the PNG and JSON files (default: out/python)")
+    parser = argument_parser(__doc__, "the PNG and JSON files")
     args = parser.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
 

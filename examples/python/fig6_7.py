@@ -24,7 +24,6 @@ numbers). Exit code 0 if the run completed, 1 otherwise.
 Usage: PYTHONPATH=build/python python3 examples/python/fig6_7.py [--out DIR] [--scenario FILE]
 """
 
-import argparse
 import json
 import os
 import sys
@@ -32,32 +31,12 @@ from pathlib import Path
 
 import numpy as np
 
-import matplotlib
+from example_support import argument_parser, progress_printer, pyplot as plt
 
-if "MPLBACKEND" not in os.environ and not os.environ.get("DISPLAY"):
-    matplotlib.use("Agg")  # no display: files only
-import matplotlib.pyplot as plt  # noqa: E402
-
-import hitrack  # noqa: E402
+import hitrack
 
 ROOT = Path(__file__).resolve().parents[2]
 
-
-def progress_printer(label):
-    """A progress callback: a line updated in place on a terminal, a line per
-    quarter otherwise (logs, captured output)."""
-    on_terminal = sys.stdout.isatty()
-    printed = set()
-
-    def progress(fraction):
-        percent = int(round(100.0 * fraction))
-        if on_terminal:
-            print("\r%s: %3d %%" % (label, percent), end="", flush=True)
-        elif percent // 25 not in printed:
-            printed.add(percent // 25)
-            print("%s: %3d %%" % (label, percent), flush=True)
-
-    return progress
 
 
 def task_slices(log):
@@ -214,9 +193,7 @@ def plot_errors(t, errors, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", default=os.path.join("out", "python"),
-                        help="folder for the PNG and JSON files (default: out/python)")
+    parser = argument_parser(__doc__, "the PNG and JSON files")
     parser.add_argument("--scenario", default=str(ROOT / "scenarios" / "fig6.yaml"),
                         help="the scenario file (default: scenarios/fig6.yaml)")
     args = parser.parse_args(argv)

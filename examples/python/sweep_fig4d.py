@@ -19,7 +19,6 @@ Usage: PYTHONPATH=build/python python3 examples/python/sweep_fig4d.py [--out DIR
        [--offsets N] [--seed S] [--scheduler tcp://HOST:PORT]
 """
 
-import argparse
 import json
 import os
 import sys
@@ -27,35 +26,15 @@ from pathlib import Path
 
 import numpy as np
 
-import matplotlib
+from example_support import argument_parser, progress_printer, pyplot as plt
 
-if "MPLBACKEND" not in os.environ and not os.environ.get("DISPLAY"):
-    matplotlib.use("Agg")  # no display: files only
-import matplotlib.pyplot as plt  # noqa: E402
-
-import hitrack  # noqa: E402
+import hitrack
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "fig4d.yaml"
 THRESHOLDS = (0.02, 0.05, 0.1)  # epsilon around footnote 7's 0.05
 OFFSET_BOUND = 0.05  # rad per joint, the size of the file's own (0.05, -0.05)
 
-
-def progress_printer(label):
-    """A progress callback: a line updated in place on a terminal, a line per
-    quarter otherwise (logs, captured output)."""
-    on_terminal = sys.stdout.isatty()
-    printed = set()
-
-    def progress(fraction):
-        percent = int(round(100.0 * fraction))
-        if on_terminal:
-            print("\r%s: %3d %%" % (label, percent), end="", flush=True)
-        elif percent // 25 not in printed:
-            printed.add(percent // 25)
-            print("%s: %3d %%" % (label, percent), flush=True)
-
-    return progress
 
 
 def variations(offsets, seed):
@@ -124,9 +103,7 @@ def plot(rows, initial, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", default=os.path.join("out", "python"),
-                        help="folder for the PNG, CSV and JSON files (default: out/python)")
+    parser = argument_parser(__doc__, "the PNG, CSV and JSON files")
     parser.add_argument("--offsets", type=int, default=16,
                         help="random initial offsets per threshold (default 16)")
     parser.add_argument("--seed", type=int, default=4, help="of the offsets (default 4)")

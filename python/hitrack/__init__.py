@@ -10,7 +10,6 @@ guide.
 
 from ._hitrack import *  # noqa: F401,F403  (the module's public names)
 from ._hitrack import RunResult as _RunResult
-from ._hitrack import StepStatus as _StepStatus
 from ._log import log_frame as _log_frame
 
 from .sweep import sweep  # noqa: F401

@@ -34,6 +34,32 @@ void update_checked(RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>& 
     model.update(q, qd);
 }
 
+// The two URDF backends have the same constructors and chain accessors.
+template <class Model>
+void bind_urdf_model(py::module_& m, const char* name, const char* backend) {
+  const std::string doc = std::string("A serial chain base -> tip read from a URDF file, ") +
+                          backend + " (gravity in the base frame, m/s^2).";
+  py::class_<Model, RobotModel, std::shared_ptr<Model>>(m, name, doc.c_str())
+      .def(py::init<const std::string&, const std::string&, const std::string&,
+                    const Eigen::Vector3d&>(),
+           py::arg("urdf_path"), py::arg("base"), py::arg("tip"),
+           py::arg("gravity") = Eigen::Vector3d(0, 0, -9.81))
+      .def_static(
+          "from_string",
+          [](const std::string& xml, const std::string& base, const std::string& tip,
+             const Eigen::Vector3d& gravity, const std::string& source) {
+            // through clone(): the backends have no public copy or move constructor
+            return std::shared_ptr<RobotModel>(
+                Model::from_string(xml, base, tip, gravity, source).clone());
+          },
+          py::arg("urdf_xml"), py::arg("base"), py::arg("tip"),
+          py::arg("gravity") = Eigen::Vector3d(0, 0, -9.81),
+          py::arg("source_name") = "<urdf string>")
+      .def_property_readonly("base_link", &Model::base_link)
+      .def_property_readonly("tip_link", &Model::tip_link)
+      .def_property_readonly("chain_links", &Model::chain_links);
+}
+
 }  // namespace
 
 void bind_models(py::module_& m) {
@@ -157,45 +183,8 @@ void bind_models(py::module_& m) {
            "gravity: acceleration along -y of the plane (m/s^2; 0 for a horizontal arm).")
       .def_property_readonly("links", [](const PlanarArm& a) { return a.parameters().links; });
 
-  const char* urdf_doc =
-      "A serial chain base -> tip read from a URDF file (gravity in the base frame, m/s^2).";
-  py::class_<NativeModel, RobotModel, std::shared_ptr<NativeModel>>(m, "NativeModel", urdf_doc)
-      .def(py::init<const std::string&, const std::string&, const std::string&,
-                    const Eigen::Vector3d&>(),
-           py::arg("urdf_path"), py::arg("base"), py::arg("tip"),
-           py::arg("gravity") = Eigen::Vector3d(0, 0, -9.81))
-      .def_static(
-          "from_string",
-          [](const std::string& xml, const std::string& base, const std::string& tip,
-             const Eigen::Vector3d& gravity, const std::string& source) {
-            // through clone(): the backends have no public copy or move constructor
-            return std::shared_ptr<RobotModel>(
-                NativeModel::from_string(xml, base, tip, gravity, source).clone());
-          },
-          py::arg("urdf_xml"), py::arg("base"), py::arg("tip"),
-          py::arg("gravity") = Eigen::Vector3d(0, 0, -9.81),
-          py::arg("source_name") = "<urdf string>")
-      .def_property_readonly("base_link", &NativeModel::base_link)
-      .def_property_readonly("tip_link", &NativeModel::tip_link)
-      .def_property_readonly("chain_links", &NativeModel::chain_links);
-  py::class_<KdlModel, RobotModel, std::shared_ptr<KdlModel>>(m, "KdlModel", urdf_doc)
-      .def(py::init<const std::string&, const std::string&, const std::string&,
-                    const Eigen::Vector3d&>(),
-           py::arg("urdf_path"), py::arg("base"), py::arg("tip"),
-           py::arg("gravity") = Eigen::Vector3d(0, 0, -9.81))
-      .def_static(
-          "from_string",
-          [](const std::string& xml, const std::string& base, const std::string& tip,
-             const Eigen::Vector3d& gravity, const std::string& source) {
-            return std::shared_ptr<RobotModel>(
-                KdlModel::from_string(xml, base, tip, gravity, source).clone());
-          },
-          py::arg("urdf_xml"), py::arg("base"), py::arg("tip"),
-          py::arg("gravity") = Eigen::Vector3d(0, 0, -9.81),
-          py::arg("source_name") = "<urdf string>")
-      .def_property_readonly("base_link", &KdlModel::base_link)
-      .def_property_readonly("tip_link", &KdlModel::tip_link)
-      .def_property_readonly("chain_links", &KdlModel::chain_links);
+  bind_urdf_model<NativeModel>(m, "NativeModel", "the native spatial-algebra backend");
+  bind_urdf_model<KdlModel>(m, "KdlModel", "the Orocos KDL backend (the reference)");
 }
 
 }  // namespace hitrack::python

@@ -138,7 +138,7 @@ def test_urdf_model_quantities_satisfy_their_identities(root, backend):
     q, qd = rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7)
     model.update(q, qd)
     M, C, J = model.inertia.copy(), model.coriolis.copy(), model.frame(ee).jacobian.copy()
-    Jdot, p = model.frame(ee).jacobian_dot.copy(), model.frame(ee).position.copy()
+    Jdot = model.frame(ee).jacobian_dot.copy()
     assert np.allclose(M, M.T, atol=1e-12) and np.linalg.eigvalsh(M).min() > 0
     h = 1e-6  # central differences along q(t) = q + t qd
     model.update(q + h * qd, qd)
