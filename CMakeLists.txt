@@ -54,13 +54,45 @@ add_executable(hitrack_cli
   apps/main.cpp
   apps/model_check_command.cpp
   apps/run_command.cpp
-  apps/run_support.cpp)
+  apps/run_support.cpp
+  apps/view_command.cpp)
 hitrack_target_warnings(hitrack_cli)
 set_target_properties(hitrack_cli PROPERTIES OUTPUT_NAME hitrack)
 target_link_libraries(hitrack_cli PRIVATE hitrack_tools CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_definitions(hitrack_cli PRIVATE
   HITRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  HITRACK_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/hitrack")
+  HITRACK_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/hitrack"
+  HITRACK_WEB_BUILD_DIR="${PROJECT_BINARY_DIR}/web"
+  HITRACK_VERSION="${PROJECT_VERSION}")
+
+# ---------------------------------------------------------------- the 3D replay viewer
+# web/: three.js + urdf-loader bundled by esbuild into one file that
+# replay.html inlines (docs/replay.md). Needs Node.js and `npm ci` in web/
+# (scripts/setup.sh does both); without them the runs write replay.json and
+# say why replay.html is missing.
+find_program(HITRACK_NODE NAMES node nodejs)
+set(HITRACK_WEB_BUILD_DIR ${PROJECT_BINARY_DIR}/web)
+if(HITRACK_NODE AND EXISTS ${PROJECT_SOURCE_DIR}/web/node_modules/esbuild)
+  file(GLOB HITRACK_WEB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/web/src/*.js)
+  add_custom_command(OUTPUT ${HITRACK_WEB_BUILD_DIR}/viewer.js
+    COMMAND ${HITRACK_NODE} ${PROJECT_SOURCE_DIR}/web/build.mjs --out ${HITRACK_WEB_BUILD_DIR}/viewer.js
+    DEPENDS ${HITRACK_WEB_SOURCES} ${PROJECT_SOURCE_DIR}/web/build.mjs
+      ${PROJECT_SOURCE_DIR}/web/package-lock.json
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web
+    COMMENT "Bundling the replay viewer (esbuild)")
+  add_custom_command(OUTPUT ${HITRACK_WEB_BUILD_DIR}/replay.html.in
+    COMMAND ${CMAKE_COMMAND} -E copy ${PROJECT_SOURCE_DIR}/web/replay.html.in ${HITRACK_WEB_BUILD_DIR}/replay.html.in
+    DEPENDS ${PROJECT_SOURCE_DIR}/web/replay.html.in)
+  add_custom_target(hitrack_web ALL
+    DEPENDS ${HITRACK_WEB_BUILD_DIR}/viewer.js ${HITRACK_WEB_BUILD_DIR}/replay.html.in)
+  add_dependencies(hitrack_cli hitrack_web)
+  install(FILES ${HITRACK_WEB_BUILD_DIR}/viewer.js ${HITRACK_WEB_BUILD_DIR}/replay.html.in
+    DESTINATION ${CMAKE_INSTALL_DATADIR}/hitrack/web)
+  set(HITRACK_HAVE_WEB ON)
+else()
+  message(STATUS "hitrack: the replay viewer is not built (needs node and `npm ci` in web/)")
+  set(HITRACK_HAVE_WEB OFF)
+endif()
 
 # ---------------------------------------------------------------- install + package config
 install(TARGETS hitrack_core hitrack_urdf hitrack_sim hitrack_io hitrack_tools hitrack

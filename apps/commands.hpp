@@ -6,11 +6,13 @@
 
 namespace hitrack::cli {
 
-/// `hitrack run SCENARIO --out DIR [--controller NAME]`
+/// `hitrack run SCENARIO [--out DIR] [--controller NAME]`
 void register_run_command(CLI::App& app, int& exit_code);
 /// `hitrack demo --out DIR`
 void register_demo_command(CLI::App& app, int& exit_code);
 /// `hitrack model-check URDF --base B --tip T [--samples N] [--seed S] [--json]`
 void register_model_check_command(CLI::App& app, int& exit_code);
+/// `hitrack view RUN_DIR`
+void register_view_command(CLI::App& app, int& exit_code);
 
 }  // namespace hitrack::cli

@@ -102,6 +102,13 @@ std::string panel_label(const DemoEntry& e) {
   return "Fig. " + e.figure + (e.panel.empty() ? "" : " (" + e.panel + ")");
 }
 
+// "3D replay · " linking the run's replay.html where it was written
+std::string replay_link(const DemoEntry& e, const fs::path& out) {
+  std::error_code ec;
+  if (!fs::is_regular_file(out / e.name / "replay.html", ec)) return "";
+  return "<a href=\"" + html_escape(e.name) + "/replay.html\"><b>3D replay</b></a> &middot; ";
+}
+
 std::string index_html(const std::vector<DemoEntry>& entries, const fs::path& out) {
   std::string h;
   h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
@@ -113,7 +120,8 @@ std::string index_html(const std::vector<DemoEntry>& entries, const fs::path& ou
   h += "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:.3em .6em;"
        "text-align:left;vertical-align:top}\n.bad{background:#fdd}.good{background:#dfd}\n";
   h += "</style>\n</head>\n<body>\n<h1>hitrack: the paper's experiments</h1>\n";
-  h += "<p>Each panel is one run (its folder holds log.csv, summary.json and the plots). "
+  h += "<p>Each panel is one run (its folder holds log.csv, summary.json, the plots and "
+       "replay.html, the run in 3D in the browser). "
        "Runs of one figure are laid out side by side, as in the paper.</p>\n";
 
   // one section per figure, in the order the manifest first names it
@@ -140,8 +148,9 @@ std::string index_html(const std::vector<DemoEntry>& entries, const fs::path& ou
           // the others exist only for planar arms (motion) or runs with metrics
           h += "<p class=\"missing\">" + html_escape(label) + ": plot not written</p>\n";
       }
-      h += "<p><a href=\"" + html_escape(e.name) + "/summary.json\">summary.json</a> &middot; " +
-           "<a href=\"" + html_escape(e.name) + "/log.csv\">log.csv</a></p>\n</div>\n";
+      h += "<p>" + replay_link(e, out) + "<a href=\"" + html_escape(e.name) +
+           "/summary.json\">summary.json</a> &middot; " + "<a href=\"" + html_escape(e.name) +
+           "/log.csv\">log.csv</a></p>\n</div>\n";
     }
     h += "</div>\n";
   }
@@ -222,6 +231,14 @@ int execute_demo(const DemoArguments& args) {
     }
   }
 
+  if (!args.no_plots) {
+    std::string problem;
+    if (auto web = find_web_directory(&problem))
+      options.web_directory = web->string();
+    else
+      std::cerr << "warning: no replay pages: " << problem << '\n';
+  }
+
   int exit_code = 0;
   for (size_t i = 0; i < entries.size(); ++i) {
     const DemoEntry& e = entries[i];
@@ -233,6 +250,9 @@ int execute_demo(const DemoArguments& args) {
       std::cout << "[" << panel_label(e) << "] " << describe_result(r) << '\n';
       if (!options.plot_script.empty() && !r.plots_written)
         std::cerr << "warning: " << e.name << ": plots not written: " << r.plot_problem << '\n';
+      if (!options.web_directory.empty() && !r.replay_written)
+        std::cerr << "warning: " << e.name << ": replay.html not written: " << r.replay_problem
+                  << '\n';
       if (e.expect_completed && r.outcome.simulation.completed != *e.expect_completed) {
         std::cerr << "hitrack demo: " << e.name << ": expected the run to "
                   << (*e.expect_completed ? "complete" : "stop early") << ", but it "

@@ -7,11 +7,13 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"hitrack: hierarchical tracking control with arbitrary task dimensions"};
+  app.set_version_flag("--version", "hitrack " HITRACK_VERSION);
   app.require_subcommand(1);
   int exit_code = 0;
   hitrack::cli::register_run_command(app, exit_code);
   hitrack::cli::register_demo_command(app, exit_code);
   hitrack::cli::register_model_check_command(app, exit_code);
+  hitrack::cli::register_view_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -7,6 +7,8 @@
 #include <iostream>
 #include <vector>
 
+#include "hitrack/tools/replay_page.hpp"
+
 namespace hitrack::cli {
 
 namespace fs = std::filesystem;
@@ -23,6 +25,26 @@ std::optional<fs::path> find_data_directory(const std::string& relative_file, st
     list += (list.empty() ? "" : ", ") + c;
   }
   if (tried) *tried = list;
+  return std::nullopt;
+}
+
+std::optional<fs::path> find_web_directory(std::string* problem) {
+  std::vector<std::string> candidates;
+  if (const char* env = std::getenv("HITRACK_WEB"); env && *env) candidates.push_back(env);
+  candidates.push_back(HITRACK_WEB_BUILD_DIR);
+  candidates.push_back(std::string(HITRACK_DATA_DIR) + "/web");
+  std::string list;
+  for (const std::string& c : candidates) {
+    std::error_code ec;
+    if (fs::is_regular_file(fs::path(c) / kReplayTemplate, ec) &&
+        fs::is_regular_file(fs::path(c) / kReplayViewer, ec))
+      return fs::path(c);
+    list += (list.empty() ? "" : ", ") + c;
+  }
+  if (problem)
+    *problem = std::string("the replay viewer (") + kReplayTemplate + ", " + kReplayViewer +
+               ") was not found in " + list +
+               "; build it with `npm ci` in web/ and a rebuild, or set HITRACK_WEB";
   return std::nullopt;
 }
 
@@ -66,8 +88,9 @@ std::string describe_result(const RunOutputResult& result) {
          ", rank >= " + std::to_string(t.min_rank) + " (" + std::to_string(t.rank_changes) +
          " changes).";
   }
-  s += " Output: " + result.directory.string() +
-       (result.plots_written ? " (log.csv, summary.json, plots)." : " (log.csv, summary.json).");
+  s += " Output: " + result.directory.string() + " (log.csv, summary.json, replay.json" +
+       (result.plots_written ? ", plots" : "") + (result.replay_written ? ", replay.html" : "") +
+       ").";
   return s;
 }
 

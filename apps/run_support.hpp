@@ -16,6 +16,11 @@ namespace hitrack::cli {
 std::optional<std::filesystem::path> find_data_directory(const std::string& relative_file,
                                                          std::string* tried = nullptr);
 
+/// The folder with the replay page's template and viewer (replay_page.hpp):
+/// the first of $HITRACK_WEB, the build tree's web/ (HITRACK_WEB_BUILD_DIR)
+/// and the install prefix's share/hitrack/web that holds both files; nullopt
+/// if none does, with `problem` saying where it looked.
+std::optional<std::filesystem::path> find_web_directory(std::string* problem = nullptr);
 /// Prints "<label>: 42% (t = 2.3 s)" lines on stderr once a run has taken
 /// more than a few seconds of wall-clock time.
 ProgressCallback progress_printer(const std::string& label, double duration);

@@ -19,9 +19,13 @@ packages=(
   # the Python package (built for Debian's /usr/bin/python3; sweeps use pandas
   # and PyYAML, Dask only when given a cluster)
   python3-dev pybind11-dev python3-pandas python3-yaml
+  # the 3D replay viewer (web/: three.js, urdf-loader, bundled with esbuild)
+  nodejs
 )
 case "${1:-}" in
   --test) packages+=(clang libclang-rt-14-dev clang-format doxygen
+                    # the replay pages' browser tests (playwright-core drives it)
+                    chromium
                     # the Python tests: pytest, data frames, Dask sweeps, YAML variants,
                     # the type-stub check (mypy's stubtest)
                     python3-pytest python3-distributed python3-mypy) ;;
@@ -39,3 +43,19 @@ if ((${#missing[@]})); then
   "${sudo_cmd[@]}" apt-get update -qq
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+
+# npm: Debian's package, unless the installed Node.js brings its own
+if ! command -v npm >/dev/null 2>&1; then
+  echo "setup: installing npm" >&2
+  sudo_cmd=()
+  [[ $(id -u) -ne 0 ]] && sudo_cmd=(sudo)
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends npm
+fi
+# the viewer's packages, exactly as web/package-lock.json pins them
+root=$(cd "$(dirname "$0")/.." && pwd)
+if [[ ! -d $root/web/node_modules ]] ||
+  [[ $root/web/package-lock.json -nt $root/web/node_modules/.package-lock.json ]]; then
+  echo "setup: installing the replay viewer's npm packages (web/package-lock.json)" >&2
+  (cd "$root/web" && npm ci --no-audit --no-fund --loglevel=error)
+fi
+echo "setup: node $(node --version), npm $(npm --version)" >&2

@@ -7,7 +7,8 @@
 #      warnings as errors); the suite but the allocation test (its counting
 #      malloc and ASan's cannot both stand), the package test (an outside
 #      consumer without the sanitizer runtime), the Python module (the
-#      interpreter is not instrumented) and the long studies
+#      interpreter is not instrumented), the browser tests of the replay
+#      pages (the pages are the same) and the long studies
 #   4. the API reference (doxygen, warnings as errors)
 # Build folders: ${BUILD_DIR:-build} and ${SANITIZE_BUILD_DIR:-build-sanitize}.
 # SKIP_SANITIZE=1 leaves out step 3 (for a quick local run).
@@ -41,7 +42,7 @@ if [[ ${SKIP_SANITIZE:-0} != 1 ]]; then
   stage "Debug + ASan/UBSan tests"
   (cd "$sbuild" && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --output-on-failure -j"$jobs" -LE "allocation|package|study")
+    ctest --output-on-failure -j"$jobs" -LE "allocation|package|study|web")
 fi
 
 stage "API reference (doxygen)"

@@ -62,6 +62,7 @@ set(HITRACK_SIM_SOURCES
   sim/simulator.cpp)
 set(HITRACK_IO_SOURCES
   io/demo_manifest.cpp
+  io/replay_recorder.cpp
   io/run_recorder.cpp
   io/scenario.cpp
   io/scenario_run.cpp
@@ -70,6 +71,7 @@ set(HITRACK_IO_SOURCES
 set(HITRACK_TOOLS_SOURCES
   tools/model_check.cpp
   tools/plot_runner.cpp
+  tools/replay_page.cpp
   tools/run_output.cpp
   tools/staged_directory.cpp)
 foreach(layer CORE URDF SIM IO TOOLS)

@@ -93,3 +93,13 @@ if(HITRACK_BUILD_PYTHON)
       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;HITRACK_CLI=$<TARGET_FILE:hitrack_cli>;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()
+
+# The 3D replay pages in a real browser (Debian's chromium, driven by
+# playwright-core): every run of the demo, from file://.
+if(HITRACK_HAVE_WEB)
+  add_test(NAME web_replay_pages
+    COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:hitrack_cli> -DNODE=${HITRACK_NODE}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${PROJECT_BINARY_DIR}/web_test
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/web/run_replay_tests.cmake)
+  set_tests_properties(web_replay_pages PROPERTIES LABELS web TIMEOUT 900)
+endif()

@@ -60,10 +60,12 @@ class Cli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  // Runs the tool with `args` (shell words) and environment assignments `env`.
-  CliResult run(const std::string& args, const std::string& env = "") {
+  // Runs the tool with `args` (shell words) and environment assignments `env`,
+  // in the folder `cwd` (default: the test's own).
+  CliResult run(const std::string& args, const std::string& env = "", const fs::path& cwd = {}) {
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string command = (env.empty() ? "" : "env " + env + " ") + shell_word(HITRACK_CLI) +
+    const std::string command = (cwd.empty() ? "" : "cd " + shell_word(cwd) + " && ") +
+                                (env.empty() ? "" : "env " + env + " ") + shell_word(HITRACK_CLI) +
                                 " " + args + " >" + shell_word(out) + " 2>" + shell_word(err);
     const int status = std::system(command.c_str());
     CliResult r;
@@ -206,9 +208,57 @@ TEST_F(Cli, ARerunReplacesTheEarlierResult) {
 }
 
 TEST_F(Cli, MissingArgumentsExit2) {
-  EXPECT_EQ(run("run " + shell_word(kSource + "/scenarios/fig4d.yaml")).code, 2);
   EXPECT_EQ(run("run --out " + shell_word(dir_ / "work" / "x")).code, 2);
+  EXPECT_EQ(run("").code, 2);
   EXPECT_TRUE(work_entries().empty());
+}
+
+TEST_F(Cli, WithoutOutARunGoesToOutSlashItsName) {
+  write(dir_ / "short.yaml", kShort);
+  const CliResult r =
+      run("run " + shell_word(dir_ / "short.yaml") + " --no-plots", "", dir_ / "work");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(read_json(dir_ / "work" / "out" / "short" / "summary.json")["scenario"], "short");
+  EXPECT_EQ(work_entries(), std::vector<std::string>{"out"});
+}
+
+TEST_F(Cli, AMissingScenarioFileIsTheErrorReported) {
+  const CliResult r = run("run " + shell_word(dir_ / "nowhere.yaml"), "", dir_ / "work");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("nowhere.yaml: cannot"), std::string::npos) << r.err;
+  EXPECT_TRUE(work_entries().empty());
+}
+
+TEST_F(Cli, VersionIsPrinted) {
+  const CliResult r = run("--version");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "hitrack 0.1.0\n");
+}
+
+// replay.json comes with every run; `view` makes the page from it and the
+// viewer folder (here a stand-in template and viewer, via HITRACK_WEB).
+TEST_F(Cli, ViewWritesTheReplayPageFromTheRunsData) {
+  write(dir_ / "short.yaml", kShort);
+  const fs::path out = dir_ / "work" / "short";
+  ASSERT_EQ(run_into(dir_ / "short.yaml", out).code, 0);
+  const nlohmann::json replay = read_json(out / "replay.json");
+  EXPECT_EQ(replay["format"], "hitrack-replay-1");
+  EXPECT_EQ(replay["t"].size(), 301u);            // 0.3 s at 1 ms: every step (fewer than 1000)
+  EXPECT_FALSE(fs::exists(out / "replay.html"));  // --no-plots
+  write(dir_ / "web" / "replay.html.in",
+        "<data>@HITRACK_REPLAY_JSON@</data><js>@HITRACK_VIEWER_JS@</js>");
+  write(dir_ / "web" / "viewer.js", "viewer();");
+  const std::string env = "HITRACK_WEB=" + shell_word(dir_ / "web");
+  const CliResult r = run("view " + shell_word(out), env);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, (out / "replay.html").string() + "\n");
+  const std::string page = read_text(out / "replay.html");
+  EXPECT_EQ(page.rfind("<data>{", 0), 0u);
+  EXPECT_NE(page.find("</data><js>viewer();</js>"), std::string::npos);
+  EXPECT_NE(page.find("\\u003crobot"), std::string::npos);  // the URDF, escaped
+  EXPECT_EQ(page.find("<robot"), std::string::npos);
+  // a folder without replay data
+  EXPECT_EQ(run("view " + shell_word(dir_ / "web"), env).code, 2);
 }
 
 TEST_F(Cli, RunDrawsThePlots) {

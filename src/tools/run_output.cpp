@@ -1,7 +1,9 @@
 #include "hitrack/tools/run_output.hpp"
 
+#include "hitrack/io/replay_recorder.hpp"
 #include "hitrack/io/run_recorder.hpp"
 #include "hitrack/tools/plot_runner.hpp"
+#include "hitrack/tools/replay_page.hpp"
 #include "hitrack/tools/staged_directory.hpp"
 
 namespace hitrack {
@@ -15,15 +17,27 @@ RunOutputResult run_to_directory(const Scenario& scenario, const std::filesystem
   StagedDirectory staged(directory, "summary.json");
   RunOutputResult result;
   RunRecorder recorder(staged.staging(), scenario, options.log_every);
+  ReplayRecorder replay(scenario);
   RunOptions run = options.run;
   const StepObserver user = options.run.observer;
-  run.observer = [&recorder, &user](double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
-                                    const TrackingController& c) {
+  run.observer = [&recorder, &replay, &user](double t, const Eigen::VectorXd& q,
+                                             const Eigen::VectorXd& qd,
+                                             const TrackingController& c) {
     recorder.record(t, q, qd, c);
+    replay.record(t, q, c);
     if (user) user(t, q, qd, c);
   };
   result.outcome = run_scenario(scenario, run);
   recorder.finish(scenario, result.outcome);
+  replay.write(staged.staging() / "replay.json", result.outcome);
+  if (!options.web_directory.empty()) {
+    try {
+      write_replay_page(staged.staging(), options.web_directory);
+      result.replay_written = true;
+    } catch (const std::exception& e) {
+      result.replay_problem = e.what();
+    }
+  }
 
   if (!options.plot_script.empty()) {
     std::string python = options.python;

@@ -1,9 +1,9 @@
 #pragma once
 // A run written to a folder, as `hitrack run` and `hitrack demo` do it:
-// log.csv and summary.json (RunRecorder), then the PNG plots of
-// scripts/plot_run.py. The folder appears complete or not at all
-// (StagedDirectory). A plotting failure does not fail the run: log and summary
-// are complete, and the result says why the plots are missing.
+// log.csv and summary.json (RunRecorder), replay.json (ReplayRecorder), then
+// the PNG plots of scripts/plot_run.py and the 3D replay page replay.html. The folder appears
+// complete or not at all (StagedDirectory). A plotting failure does not fail the run: log and
+// summary are complete, and the result says why the plots are missing.
 
 #include <filesystem>
 #include <string>
@@ -21,6 +21,9 @@ struct RunOutputOptions {
   std::string plot_script;
   /// Interpreter for the plot script; empty: find_matplotlib_python().
   std::string python;
+  /// Folder with the replay page's template and viewer (replay_page.hpp);
+  /// empty for no replay.html (replay.json is always written).
+  std::string web_directory;
 };
 
 struct RunOutputResult {
@@ -29,6 +32,9 @@ struct RunOutputResult {
   bool plots_written = false;
   /// Why plots are missing (empty if written or not requested).
   std::string plot_problem;
+  bool replay_written = false;
+  /// Why replay.html is missing (empty if written or not requested).
+  std::string replay_problem;
 };
 
 /// Runs the scenario into `directory` (replacing an earlier result there).
