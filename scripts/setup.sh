@@ -58,4 +58,10 @@ if [[ ! -d $root/web/node_modules ]] ||
   echo "setup: installing the replay viewer's npm packages (web/package-lock.json)" >&2
   (cd "$root/web" && npm ci --no-audit --no-fund --loglevel=error)
 fi
+# esbuild 0.28 and playwright-core 1.60 (web/package.json) need Node.js >= 18
+node_major=$(node -p 'process.versions.node.split(".")[0]')
+if ((node_major < 18)); then
+  echo "setup: Node.js $(node --version) is too old for the replay viewer's tools (>= 18)" >&2
+  exit 1
+fi
 echo "setup: node $(node --version), npm $(npm --version)" >&2
