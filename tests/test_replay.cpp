@@ -57,9 +57,12 @@ TEST(PlanarArmUrdf, HasTheKinematicsOfThePlanarArm) {
   }
 }
 
-// A run recorded for the replay: the data's events and samples against the
-// run's own statistics.
-nlohmann::json record(const Scenario& s, RunOutcome& outcome, const fs::path& file) {
+// The replay data of a run of scenarios/<name>.yaml (and the run's outcome),
+// to hold against the run's own statistics.
+nlohmann::json record(const std::string& name, RunOutcome& outcome) {
+  const Scenario s = load_scenario(kSource + "/scenarios/" + name + ".yaml");
+  const fs::path file =
+      fs::temp_directory_path() / ("replay_" + name + "_" + std::to_string(::getpid()) + ".json");
   ReplayRecorder replay(s);
   RunOptions options;
   options.observer = [&replay](double t, const Eigen::VectorXd& q, const Eigen::VectorXd&,
@@ -67,19 +70,14 @@ nlohmann::json record(const Scenario& s, RunOutcome& outcome, const fs::path& fi
   outcome = run_scenario(s, options);
   replay.write(file, outcome);
   std::ifstream in(file);
-  return nlohmann::json::parse(in);
-}
-
-fs::path temp_file(const std::string& name) {
-  return fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()) + ".json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  fs::remove(file);
+  return j;
 }
 
 TEST(ReplayRecorder, Fig4cEventsAreTheRunsRankChanges) {
-  const Scenario s = load_scenario(kSource + "/scenarios/fig4c.yaml");
   RunOutcome outcome;
-  const fs::path file = temp_file("replay_fig4c");
-  const nlohmann::json j = record(s, outcome, file);
-  fs::remove(file);
+  const nlohmann::json j = record("fig4c", outcome);
   EXPECT_EQ(j["format"], "hitrack-replay-1");
   EXPECT_EQ(j["tip"], "ee");
   const auto& t = j["t"];
@@ -111,11 +109,8 @@ TEST(ReplayRecorder, Fig4cEventsAreTheRunsRankChanges) {
 }
 
 TEST(ReplayRecorder, Fig6EventsAreTheGateSwitchesAndRankChanges) {
-  const Scenario s = load_scenario(kSource + "/scenarios/fig6.yaml");
   RunOutcome outcome;
-  const fs::path file = temp_file("replay_fig6");
-  const nlohmann::json j = record(s, outcome, file);
-  fs::remove(file);
+  const nlohmann::json j = record("fig6", outcome);
   int gates = 0, ranks = 0;
   for (const auto& e : j["events"]) (e["kind"] == "gate" ? gates : ranks) += 1;
   int switches = 0, rank_changes = 0;
