@@ -1,5 +1,7 @@
 #include "hitrack/common/text_file.hpp"
 
+#include <sys/stat.h>
+
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -14,6 +16,11 @@ TextFileError::TextFileError(std::string path, const std::string& what, std::str
       reason_(std::move(reason)) {}
 
 std::string read_text_file(const std::string& path, const std::string& what) {
+  // a device, a FIFO or a folder is no text file: reading /dev/zero or a pipe
+  // would never end (or block), and a folder "opens" on some systems
+  struct stat status;
+  if (::stat(path.c_str(), &status) == 0 && !S_ISREG(status.st_mode))
+    throw TextFileError(path, what, "not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     const int err = errno;  // before anything else can overwrite it

@@ -122,7 +122,8 @@ void read_robot(const YamlValue& v, const fs::path& base_directory, Scenario& s)
   if (path.is_relative()) path = base_directory / path;
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
-    urdf.fail("expected a URDF file, but '" + path.string() + "' does not exist");
+    urdf.fail("expected a URDF file, but '" + path.string() + "' " +
+              (fs::exists(path, ec) ? "is not a regular file" : "does not exist"));
   s.robot.kind = RobotDescription::Kind::Urdf;
   s.robot.urdf_path = fs::weakly_canonical(path, ec).string();
   s.robot.base = v.get("base").text();

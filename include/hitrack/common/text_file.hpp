@@ -8,8 +8,8 @@
 namespace hitrack {
 
 /// Thrown by read_text_file: what() is "<path>: cannot open <what> (<reason>)",
-/// `reason()` is the operating system's text for errno alone, for callers that
-/// word the message themselves.
+/// `reason()` is the operating system's text for errno alone (or "not a
+/// regular file"), for callers that word the message themselves.
 class TextFileError : public std::runtime_error {
  public:
   TextFileError(std::string path, const std::string& what, std::string reason);
@@ -20,8 +20,10 @@ class TextFileError : public std::runtime_error {
   std::string path_, reason_;
 };
 
-/// The bytes of the file at `path`; throws TextFileError if it cannot be opened,
-/// `what` naming the file's role in the message ("the URDF file").
+/// The bytes of the file at `path`; throws TextFileError if it cannot be opened
+/// or is not a regular file (a device such as /dev/zero, a FIFO or a folder:
+/// reading one would not end, block or mean nothing), `what` naming the file's
+/// role in the message ("the URDF file").
 std::string read_text_file(const std::string& path, const std::string& what = "the file");
 
 }  // namespace hitrack
