@@ -26,6 +26,24 @@ runs:
     panel: "d'"
     expect_completed: true
     note: "The controller's model comes from robots/planar2r.urdf through KDL; the plant is MuJoCo loading the same URDF."
+  - file: fig4b_stretched.yaml
+    title: "[13] from the stretched configuration, the reference leaving radially"
+    figure: "4, second set"
+    panel: "b"
+    expect_completed: false
+    note: "The extended Jacobian is singular at the start: the baseline cannot take a single step."
+  - file: fig4c_stretched.yaml
+    title: "Proposed, Cartesian position only, from the stretched configuration"
+    figure: "4, second set"
+    panel: "c"
+    expect_completed: true
+    note: "The reference asks for the one direction the truncation drops: no torque acts, the arm stays stretched and the error grows to the whole 0.175 m (the paper's 'cannot be completed')."
+  - file: fig4d_stretched.yaml
+    title: "Proposed, Cartesian position then joint coordinates, from the stretched configuration"
+    figure: "4, second set"
+    panel: "d"
+    expect_completed: true
+    note: "The joint task receives the freedom the Cartesian task cannot use, folds the elbow, and the whole trajectory is tracked."
   - file: fig6.yaml
     title: "Proposed: orientation through two Euler charts, circle through four charts, posture (iiwa 14, m = 17)"
     figure: "6/7"

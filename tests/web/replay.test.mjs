@@ -151,7 +151,11 @@ for (const dir of RUNS) {
         assert.equal(marks, replay.events.length, 'one marker element per event');
       });
 
-      await t.test('play advances the time', async () => {
+      // a run that stopped at its first step (the [13] baseline started at a
+      // singularity) has one sample: nothing to play, one picture
+      const moving = replay.t.length > 1 && replay.t[replay.t.length - 1] > replay.t[0];
+
+      await t.test('play advances the time', { skip: !moving && 'a run of one sample' }, async () => {
         const t0 = await page.evaluate(() => { window.hitrackView.pause(); return window.hitrackView.seek(-Infinity); });
         await page.evaluate(() => window.hitrackView.play());
         await page.waitForFunction((start) => window.hitrackView.time() > start, t0, { timeout: 5000 });
@@ -160,7 +164,7 @@ for (const dir of RUNS) {
         assert.equal(await page.evaluate(() => window.hitrackView.playing()), false);
       });
 
-      await t.test('screenshots show the robot at the tip and differ', async () => {
+      await t.test('screenshots show the robot at the tip and differ', { skip: !moving && 'a run of one sample' }, async () => {
         const times = [replay.t[Math.floor(replay.t.length * 0.25)], replay.t[Math.floor(replay.t.length * 0.75)]];
         mkdirSync(ARTIFACTS, { recursive: true });
         const decoder = await context.newPage();
