@@ -45,6 +45,14 @@ if(HITRACK_SANITIZERS)
   add_link_options(-fsanitize=${HITRACK_SANITIZERS})
 endif()
 
+# ---------------------------------------------------------------- fuzzing
+# libFuzzer targets (fuzz/): with clang and the sanitizers; every library is
+# then instrumented for coverage.
+option(HITRACK_BUILD_FUZZERS "Build the libFuzzer targets (clang, with HITRACK_SANITIZERS)" OFF)
+if(HITRACK_BUILD_FUZZERS)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # ---------------------------------------------------------------- libraries
 add_subdirectory(src)
 
@@ -121,6 +129,9 @@ endif()
 if(HITRACK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(HITRACK_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 if(HITRACK_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -8,7 +8,9 @@
 #      malloc and ASan's cannot both stand), the package test (an outside
 #      consumer without the sanitizer runtime), the Python module (the
 #      interpreter is not instrumented), the browser tests of the replay
-#      pages (the pages are the same) and the long studies
+#      pages (the pages are the same) and the long studies; with it, the
+#      libFuzzer targets replay their seeds and regression inputs and run
+#      briefly (ctest label fuzz)
 #   4. the API reference (doxygen, warnings as errors)
 # Build folders: ${BUILD_DIR:-build} and ${SANITIZE_BUILD_DIR:-build-sanitize}.
 # SKIP_SANITIZE=1 leaves out step 3 (for a quick local run).
@@ -37,7 +39,7 @@ if [[ ${SKIP_SANITIZE:-0} != 1 ]]; then
   cmake -S "$root" -B "$sbuild" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
     -DHITRACK_SANITIZERS=address,undefined -DHITRACK_WARNINGS_AS_ERRORS=ON \
-    -DHITRACK_BUILD_BENCHMARKS=OFF -DHITRACK_BUILD_PYTHON=OFF >/dev/null
+    -DHITRACK_BUILD_BENCHMARKS=OFF -DHITRACK_BUILD_PYTHON=OFF -DHITRACK_BUILD_FUZZERS=ON >/dev/null
   cmake --build "$sbuild" -j"$jobs"
   stage "Debug + ASan/UBSan tests"
   (cd "$sbuild" && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \

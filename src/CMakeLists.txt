@@ -100,7 +100,9 @@ target_link_libraries(hitrack_urdf PUBLIC hitrack_core
 target_include_directories(hitrack_urdf SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
 
 hitrack_add_library(hitrack_sim sim ${HITRACK_SIM_SOURCES})
-target_link_libraries(hitrack_sim PUBLIC hitrack_core PRIVATE mujoco::mujoco)
+# hitrack_urdf: urdfdom validates a URDF before MuJoCo's parser sees it
+target_link_libraries(hitrack_sim PUBLIC hitrack_core PRIVATE hitrack_urdf mujoco::mujoco)
+target_include_directories(hitrack_sim SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 
 hitrack_add_library(hitrack_io io ${HITRACK_IO_SOURCES})
 target_link_libraries(hitrack_io PUBLIC hitrack_core hitrack_urdf hitrack_sim PRIVATE yaml-cpp nlohmann_json::nlohmann_json)

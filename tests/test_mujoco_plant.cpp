@@ -266,3 +266,24 @@ TEST(MujocoModelEvaluator, AgreesWithTheKdlModelOnIiwa14) {
 
 }  // namespace
 }  // namespace hitrack
+
+namespace {
+
+// Found by fuzz/fuzz_mujoco: MuJoCo 2.2's URDF parser crashed (SEGV inside
+// mj_loadXML) on a joint of an unknown type. urdfdom now sees the text first,
+// and the plant refuses it with urdfdom's reason.
+TEST(MujocoPlant, AMalformedUrdfIsRefusedBeforeMujocosParserSeesIt) {
+  std::string text = hitrack::test::read_file(hitrack::test::robot_path("panda"));
+  const std::string bad_type = "name=\"joint5\" type=\"re{olute\"";
+  text = hitrack::test::replaced(text, "name=\"joint5\" type=\"revolute\"", bad_type);
+  const std::string path = hitrack::test::write_temp("unknown_joint_type_panda.urdf", text);
+  try {
+    hitrack::MujocoPlant plant(path, {"joint1"}, hitrack::Integrator::Euler, 1e-3);
+    ADD_FAILURE() << "loaded";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("not a valid URDF"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

@@ -36,6 +36,10 @@ struct LoadedMujoco {
 /// Throws std::runtime_error (unreadable file) or std::invalid_argument (MuJoCo's
 /// compiler error, with hints), both naming the file.
 LoadedMujoco load_urdf(const std::string& urdf_path, const MujocoOptions& options);
+/// The same from the URDF's text; `urdf_path` names it in messages, and its
+/// folder serves relative mesh paths.
+LoadedMujoco load_urdf_text(const std::string& urdf_xml, const std::string& urdf_path,
+                            const MujocoOptions& options);
 
 /// Where MuJoCo keeps each of the model's joints.
 struct JointAddress {

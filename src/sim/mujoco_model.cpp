@@ -8,6 +8,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "../model/urdf_support.hpp"
 #include "hitrack/common/join_names.hpp"
 #include "hitrack/common/text_file.hpp"
 #include "mujoco_loader.hpp"
@@ -222,12 +223,20 @@ PreparedUrdf prepare_urdf(const std::string& xml, const MujocoOptions& options,
 void print_mujoco_warning(const char* message) { std::fprintf(stderr, "MuJoCo: %s\n", message); }
 
 LoadedMujoco load_urdf(const std::string& urdf_path, const MujocoOptions& options) {
+  return load_urdf_text(read_text_file(urdf_path, "the URDF file"), urdf_path, options);
+}
+
+LoadedMujoco load_urdf_text(const std::string& urdf_xml, const std::string& urdf_path,
+                            const MujocoOptions& options) {
   static std::once_flag warning_handler;
   std::call_once(warning_handler, [] {
     if (!mju_user_warning) mju_user_warning = print_mujoco_warning;
   });
-  PreparedUrdf prepared =
-      prepare_urdf(read_text_file(urdf_path, "the URDF file"), options, urdf_path);
+  PreparedUrdf prepared = prepare_urdf(urdf_xml, options, urdf_path);  // malformed XML
+  // urdfdom, the reference parser, sees the text before MuJoCo: MuJoCo 2.2's
+  // own URDF parser is not robust against malformed input (a joint of an
+  // unknown type, found by fuzz/fuzz_mujoco, crashes it inside mj_loadXML)
+  urdf_support::parse_urdf(urdf_xml, urdf_path);
 
   // MuJoCo reads the adjusted text from a virtual file of the same name (the
   // VFS matches names without their directory, and the directory still serves

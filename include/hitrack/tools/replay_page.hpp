@@ -25,11 +25,16 @@ inline constexpr const char* kReplayViewer = "viewer.js";
 std::filesystem::path write_replay_page(const std::filesystem::path& run_directory,
                                         const std::filesystem::path& web_directory);
 
-/// The page text: the template with @HITRACK_REPLAY_JSON@ and
-/// @HITRACK_VIEWER_JS@ replaced (each once, both found in the template; every
-/// '<' of the JSON written \u003c, so that no text inside it can close or
-/// change the script element).
-/// @throws std::runtime_error if a placeholder is missing.
+/// The page text: the template with its two placeholders (`HITRACK_REPLAY_JSON`
+/// and `HITRACK_VIEWER_JS`, each between two at signs) replaced, each once and
+/// both found in the template itself; every '<' of the JSON is written as the
+/// JSON escape of U+003C, so that no text inside it can close or change the
+/// script element.
+/// @param page_template  the template (web/replay.html.in).
+/// @param replay_json    the run's replay.json.
+/// @param viewer_js      the bundled viewer.
+/// @throws std::runtime_error if a placeholder is missing, or the viewer
+///         contains a closing script tag.
 std::string replay_page_text(const std::string& page_template, const std::string& replay_json,
                              const std::string& viewer_js);
 
