@@ -474,3 +474,20 @@ TYPED_TEST(EachBackend, UnsupportedJointsAndBadInertias) {
 
 }  // namespace
 }  // namespace hitrack
+
+namespace hitrack {
+namespace {
+
+// Found by fuzz/fuzz_urdf: urdfdom accepts a joint whose parent link is its
+// own child (a loop apart from the tree); walking up from the tip never ended.
+TYPED_TEST(EachBackend, ALoopOfParentLinksIsRefused) {
+  std::string text = hitrack::test::read_file(hitrack::test::robot_path("panda"));
+  text = hitrack::test::replaced(text, "<parent link=\"link5\"/>\n    <child link=\"link6\"/>",
+                                 "<parent link=\"link6\"/>\n    <child link=\"link6\"/>");
+  hitrack::test::expect_message<std::invalid_argument>(
+      [&] { TestFixture::from_string(text, "base", "ee", "loop.urdf"); },
+      {"loop.urdf", "the links above the tip link 'ee' form a loop", "link6 -> link6"});
+}
+
+}  // namespace
+}  // namespace hitrack

@@ -139,7 +139,10 @@ namespace {
 
 bool is_ancestor(const urdf::ModelInterface& model, const std::string& ancestor,
                  const std::string& link) {
-  for (urdf::LinkConstSharedPtr l = model.getLink(link); l; l = l->getParent())
+  // at most one step per link: a loop of parents (see chain_from_base_to_tip) ends too
+  size_t steps = 0;
+  for (urdf::LinkConstSharedPtr l = model.getLink(link); l && steps <= model.links_.size();
+       l = l->getParent(), ++steps)
     if (l->name == ancestor) return true;
   return false;
 }
@@ -161,6 +164,16 @@ std::vector<urdf::LinkConstSharedPtr> chain_from_base_to_tip(const urdf::ModelIn
   std::vector<urdf::LinkConstSharedPtr> chain;
   for (urdf::LinkConstSharedPtr l = model.getLink(tip); l->name != base; l = l->getParent()) {
     chain.insert(chain.begin(), l);
+    // urdfdom accepts a joint whose parent is its own child (or a loop of
+    // them) apart from the tree: walking up from the tip would never end
+    // (found by fuzz/fuzz_urdf)
+    if (chain.size() > model.links_.size()) {
+      std::vector<std::string> path;
+      for (size_t k = 0; k < std::min<size_t>(chain.size(), 6); ++k) path.push_back(chain[k]->name);
+      throw std::invalid_argument(source + ": the links above the tip link '" + tip +
+                                  "' form a loop (" + join_names(path, " -> ") +
+                                  "): a joint's parent link must not be below its child");
+    }
     if (!l->getParent()) {
       std::vector<std::string> path;
       for (const auto& c : chain) path.push_back(c->name);
