@@ -7,7 +7,7 @@
 # build/fuzz/seeds/<target>/; crash inputs found by long runs are kept, once
 # fixed, in fuzz/regressions/<target>/. ctest replays both (label fuzz) and
 # runs each target briefly; scripts/fuzz.sh runs one for as long as asked.
-# Leaks inside dependencies are suppressed by lsan.supp (each entry says why).
+# Leaks inside dependencies are suppressed by tests/lsan.supp (each entry says why).
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "HITRACK_BUILD_FUZZERS needs clang (libFuzzer)")
 endif()
@@ -62,6 +62,6 @@ if(HITRACK_BUILD_TESTS)
         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/brief/${target} -DRUNS=2000
         -P ${CMAKE_CURRENT_SOURCE_DIR}/run_brief.cmake)
     set_tests_properties(fuzz_${target}_replay fuzz_${target}_brief PROPERTIES LABELS fuzz
-      TIMEOUT 600 ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+      TIMEOUT 600 ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp")
   endforeach()
 endif()

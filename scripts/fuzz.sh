@@ -22,7 +22,7 @@ cp -n "$build/fuzz/seeds/$target"/* "$corpus"/ 2>/dev/null || true
 regressions=()
 [[ -d $root/fuzz/regressions/$target ]] && regressions=("$root/fuzz/regressions/$target")
 # leaks inside dependencies that hitrack cannot fix (each entry says why)
-export LSAN_OPTIONS=suppressions=$root/fuzz/lsan.supp
+export LSAN_OPTIONS=suppressions=$root/tests/lsan.supp
 echo "fuzz.sh: $target for $minutes min, corpus $corpus ($(ls "$corpus" | wc -l) inputs)" >&2
 "$fuzzer" -max_total_time=$((minutes * 60)) -timeout=60 -rss_limit_mb=4096 -print_final_stats=1 \
   -artifact_prefix="$artifacts/" "$corpus" "${regressions[@]}"

@@ -42,7 +42,9 @@ if [[ ${SKIP_SANITIZE:-0} != 1 ]]; then
     -DHITRACK_BUILD_BENCHMARKS=OFF -DHITRACK_BUILD_PYTHON=OFF -DHITRACK_BUILD_FUZZERS=ON >/dev/null
   cmake --build "$sbuild" -j"$jobs"
   stage "Debug + ASan/UBSan tests"
+  # leaks inside dependencies that hitrack cannot fix: tests/lsan.supp
   (cd "$sbuild" && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+    LSAN_OPTIONS=suppressions=$root/tests/lsan.supp \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --output-on-failure -j"$jobs" -LE "allocation|package|study|web")
 fi
