@@ -491,3 +491,26 @@ TYPED_TEST(EachBackend, ALoopOfParentLinksIsRefused) {
 
 }  // namespace
 }  // namespace hitrack
+
+namespace hitrack {
+namespace {
+
+// Found by fuzz/fuzz_urdf: TinyXML 2.6.2 (under urdfdom) read past the end of
+// its buffer on a truncated UTF-8 sequence at the end of the text. Text that
+// is not UTF-8 is refused before it is parsed.
+TYPED_TEST(EachBackend, TextThatIsNotUtf8IsRefusedBeforeParsing) {
+  const std::string text = test::read_file(test::robot_path("planar2r"));
+  for (const std::string& tail : {std::string("\xff\xff~"), std::string("\xe0"),
+                                  std::string("\xc3("), std::string(1, '\0')}) {
+    const std::string bad = text + tail;
+    test::expect_message<std::invalid_argument>(
+        [&] { TestFixture::from_string(bad, "base", "ee", "bytes.urdf"); },
+        {"bytes.urdf", "not UTF-8", "byte " + std::to_string(text.size())});
+  }
+  // UTF-8 proper is read: a comment in Greek
+  const std::string greek = test::replaced(text, "<robot", "<!-- \xce\xb5 = 0.05 --><robot");
+  EXPECT_EQ(TestFixture::from_string(greek, "base", "ee", "greek.urdf").dof(), 2);
+}
+
+}  // namespace
+}  // namespace hitrack

@@ -27,7 +27,43 @@ class CollectingOutputHandler : public console_bridge::OutputHandler {
 };
 }  // namespace
 
+namespace {
+
+// The offset of the first byte that does not belong to a well-formed UTF-8
+// sequence (or a NUL), or npos. XML is UTF-8 text; TinyXML 2.6.2 (under
+// urdfdom) reads past the end of its buffer on a truncated multi-byte
+// sequence at the end of the text (a heap overflow found by fuzz/fuzz_urdf).
+std::size_t first_invalid_utf8(const std::string& text) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char c = p[i];
+    std::size_t length = 0;
+    if (c == 0) return i;
+    if (c < 0x80)
+      length = 1;
+    else if (c >= 0xC2 && c <= 0xDF)
+      length = 2;
+    else if (c >= 0xE0 && c <= 0xEF)
+      length = 3;
+    else if (c >= 0xF0 && c <= 0xF4)
+      length = 4;
+    else
+      return i;
+    if (i + length > n) return i;
+    for (std::size_t k = 1; k < length; ++k)
+      if ((p[i + k] & 0xC0) != 0x80) return i;
+    i += length;
+  }
+  return std::string::npos;
+}
+
+}  // namespace
+
 urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const std::string& source) {
+  if (const std::size_t at = first_invalid_utf8(xml); at != std::string::npos)
+    throw std::invalid_argument(source + ": not a valid URDF: the text is not UTF-8 (byte " +
+                                std::to_string(at) + " starts no valid character)");
   // console_bridge's handler is process-global: parse one model at a time
   static std::mutex mutex;
   std::lock_guard<std::mutex> lock(mutex);
