@@ -60,32 +60,11 @@ function rotationAngle(ra, rb) {
 
 // Screenshot pixels are read with the browser's own PNG decoder, on a blank
 // page so that the page under test is not disturbed; only small results
-// cross back to node.
-async function tipPixels(page, png, x, y, half) {
-  return page.evaluate(async ({ b64, x, y, half, rgb }) => {
-    const image = new Image();
-    image.src = `data:image/png;base64,${b64}`;
-    await image.decode();
-    const canvas = new OffscreenCanvas(image.width, image.height);
-    const g = canvas.getContext('2d');
-    g.drawImage(image, 0, 0);
-    const u0 = Math.round(x) - half;
-    const v0 = Math.round(y) - half;
-    const { data } = g.getImageData(u0, v0, 2 * half + 1, 2 * half + 1);
-    let hits = 0;
-    for (let o = 0; o < data.length; o += 4) {
-      if (Math.hypot(data[o] - rgb[0], data[o + 1] - rgb[1], data[o + 2] - rgb[2]) < 40) hits++;
-    }
-    const c = 4 * (half * (2 * half + 1) + half);
-    return { hits, total: data.length / 4, centre: [data[c], data[c + 1], data[c + 2]] };
-  }, { b64: png.toString('base64'), x, y, half, rgb: TIP_MARKER_RGB });
-}
-
-// Number of pixels that differ between two screenshots inside `rect` (the 3D
-// view: the time display alone would make any two screenshots differ).
-async function differingPixels(page, pngA, pngB, rect) {
-  return page.evaluate(async ({ a, b, rect }) => {
-    const pixels = async (b64) => {
+// cross back to node. `installDecoder` gives that page one function,
+// rgbaOf(b64, rect), which both checks below use.
+async function installDecoder(page) {
+  await page.evaluate(() => {
+    window.rgbaOf = async (b64, rect) => {
       const image = new Image();
       image.src = `data:image/png;base64,${b64}`;
       await image.decode();
@@ -94,7 +73,27 @@ async function differingPixels(page, pngA, pngB, rect) {
       g.drawImage(image, 0, 0);
       return g.getImageData(rect.x, rect.y, rect.width, rect.height).data;
     };
-    const [pa, pb] = [await pixels(a), await pixels(b)];
+  });
+}
+
+async function tipPixels(page, png, x, y, half) {
+  return page.evaluate(async ({ b64, x, y, half, rgb }) => {
+    const size = 2 * half + 1;
+    const data = await window.rgbaOf(b64, { x: Math.round(x) - half, y: Math.round(y) - half, width: size, height: size });
+    let hits = 0;
+    for (let o = 0; o < data.length; o += 4) {
+      if (Math.hypot(data[o] - rgb[0], data[o + 1] - rgb[1], data[o + 2] - rgb[2]) < 40) hits++;
+    }
+    const c = 4 * (half * size + half);
+    return { hits, total: data.length / 4, centre: [data[c], data[c + 1], data[c + 2]] };
+  }, { b64: png.toString('base64'), x, y, half, rgb: TIP_MARKER_RGB });
+}
+
+// Number of pixels that differ between two screenshots inside `rect` (the 3D
+// view: the time display alone would make any two screenshots differ).
+async function differingPixels(page, pngA, pngB, rect) {
+  return page.evaluate(async ({ a, b, rect }) => {
+    const [pa, pb] = [await window.rgbaOf(a, rect), await window.rgbaOf(b, rect)];
     let count = 0;
     for (let o = 0; o < pa.length; o += 4) {
       if (pa[o] !== pb[o] || pa[o + 1] !== pb[o + 1] || pa[o + 2] !== pb[o + 2]) count++;
@@ -168,6 +167,7 @@ for (const dir of RUNS) {
         const times = [replay.t[Math.floor(replay.t.length * 0.25)], replay.t[Math.floor(replay.t.length * 0.75)]];
         mkdirSync(ARTIFACTS, { recursive: true });
         const decoder = await context.newPage();
+        await installDecoder(decoder);
         const shots = [];
         for (const [i, time] of times.entries()) {
           const tip = await page.evaluate((tt) => { window.hitrackView.seek(tt); return window.hitrackView.projectedEndEffector(); }, time);
