@@ -23,6 +23,7 @@ find_package(CLI11 REQUIRED)
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(mujoco REQUIRED)
+find_package(Threads REQUIRED)
 
 # ---------------------------------------------------------------- warnings
 # -Wall -Wextra -Wpedantic on every target of the project; CI turns them into
@@ -61,12 +62,13 @@ add_executable(hitrack_cli
   apps/demo_command.cpp
   apps/main.cpp
   apps/model_check_command.cpp
+  apps/robustness_command.cpp
   apps/run_command.cpp
   apps/run_support.cpp
   apps/view_command.cpp)
 hitrack_target_warnings(hitrack_cli)
 set_target_properties(hitrack_cli PROPERTIES OUTPUT_NAME hitrack)
-target_link_libraries(hitrack_cli PRIVATE hitrack_tools CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp)
+target_link_libraries(hitrack_cli PRIVATE hitrack_tools hitrack_study CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_definitions(hitrack_cli PRIVATE
   HITRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HITRACK_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/hitrack"
@@ -103,7 +105,7 @@ else()
 endif()
 
 # ---------------------------------------------------------------- install + package config
-install(TARGETS hitrack_core hitrack_urdf hitrack_sim hitrack_io hitrack_tools hitrack
+install(TARGETS hitrack_core hitrack_urdf hitrack_sim hitrack_io hitrack_study hitrack_tools hitrack
   hitrack_cli EXPORT hitrackTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -14,5 +14,7 @@ void register_demo_command(CLI::App& app, int& exit_code);
 void register_model_check_command(CLI::App& app, int& exit_code);
 /// `hitrack view RUN_DIR`
 void register_view_command(CLI::App& app, int& exit_code);
+/// `hitrack robustness [--out DIR] [--only STUDIES] [--quick] [sizes] [--jobs N]`
+void register_robustness_command(CLI::App& app, int& exit_code);
 
 }  // namespace hitrack::cli

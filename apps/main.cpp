@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   hitrack::cli::register_demo_command(app, exit_code);
   hitrack::cli::register_model_check_command(app, exit_code);
   hitrack::cli::register_view_command(app, exit_code);
+  hitrack::cli::register_robustness_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

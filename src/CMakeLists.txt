@@ -13,6 +13,9 @@
 #                  messages stay in one place for both backends.
 #   hitrack_sim    plants (the model itself, MuJoCo) and the closed-loop simulator.
 #   hitrack_io     scenario files (YAML), logs and summaries.
+#   hitrack_study  robustness studies: trials of a scenario with its start,
+#                  integration, disturbances and model errors replaced, run on
+#                  worker threads and condensed into tables.
 #   hitrack_tools  plumbing that the command-line tool and other front ends
 #                  share: plot process runner, staged output folders, the
 #                  run-to-folder sequence, the model check.
@@ -68,13 +71,19 @@ set(HITRACK_IO_SOURCES
   io/scenario_run.cpp
   io/task_registry.cpp
   io/yaml_value.cpp)
+set(HITRACK_STUDY_SOURCES
+  study/error_channels.cpp
+  study/robustness_study.cpp
+  study/start_sampler.cpp
+  study/trial.cpp
+  study/trial_pool.cpp)
 set(HITRACK_TOOLS_SOURCES
   tools/model_check.cpp
   tools/plot_runner.cpp
   tools/replay_page.cpp
   tools/run_output.cpp
   tools/staged_directory.cpp)
-foreach(layer CORE URDF SIM IO TOOLS)
+foreach(layer CORE URDF SIM IO STUDY TOOLS)
   # absolute paths, so that a test can compile a layer's list a second time
   list(TRANSFORM HITRACK_${layer}_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 endforeach()
@@ -107,6 +116,10 @@ target_include_directories(hitrack_sim SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 hitrack_add_library(hitrack_io io ${HITRACK_IO_SOURCES})
 target_link_libraries(hitrack_io PUBLIC hitrack_core hitrack_urdf hitrack_sim PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 
+hitrack_add_library(hitrack_study study ${HITRACK_STUDY_SOURCES})
+target_link_libraries(hitrack_study PUBLIC hitrack_io nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp Threads::Threads)
+
 hitrack_add_library(hitrack_tools tools ${HITRACK_TOOLS_SOURCES})
 target_link_libraries(hitrack_tools PUBLIC hitrack_io
   PRIVATE nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES})
@@ -115,4 +128,4 @@ target_include_directories(hitrack_tools SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 add_library(hitrack INTERFACE)
 add_library(hitrack::hitrack ALIAS hitrack)
 target_link_libraries(hitrack INTERFACE
-  hitrack_core hitrack_urdf hitrack_sim hitrack_io hitrack_tools)
+  hitrack_core hitrack_urdf hitrack_sim hitrack_io hitrack_study hitrack_tools)

@@ -170,7 +170,13 @@ void bind_scenario(py::module_& m) {
   py::class_<SimulationSettings>(m, "SimulationSettings")
       .def(py::init([](double dt, double duration, double max_abs_tau, double max_abs_qd,
                        double max_wall_seconds) {
-             return SimulationSettings{dt, duration, max_abs_tau, max_abs_qd, max_wall_seconds};
+             SimulationSettings s;
+             s.dt = dt;
+             s.duration = duration;
+             s.max_abs_tau = max_abs_tau;
+             s.max_abs_qd = max_abs_qd;
+             s.max_wall_seconds = max_wall_seconds;
+             return s;
            }),
            py::arg("dt") = 1e-3, py::arg("duration") = 1.0, py::arg("max_abs_tau") = 1e6,
            py::arg("max_abs_qd") = 1e3, py::arg("max_wall_seconds") = 600.0,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <set>
 
@@ -595,12 +596,112 @@ void read_initial(const YamlValue& v, Scenario& s) {
   if (auto qd = v.find("qd")) s.qd0 = read_joint_vector(*qd, n);
 }
 
+// A number for every joint, or a list of one per joint; each >= 0.
+Eigen::VectorXd read_per_joint(const YamlValue& v, int n, const std::string& unit) {
+  Eigen::VectorXd out = v.is_sequence() ? read_joint_vector(v, n)
+                                        : Eigen::VectorXd::Constant(n, v.number_or_infinity());
+  if (!(out.array() >= 0.0).all())
+    v.fail("expected values >= 0 (" + unit + "), got " + v.describe());
+  return out;
+}
+
+std::uint64_t read_seed(const YamlValue& v) {
+  const int seed = v.integer();
+  if (seed < 0) v.fail("expected a seed >= 0, got " + v.describe());
+  return static_cast<std::uint64_t>(seed);
+}
+
+void read_mujoco_options(const YamlValue& m, Scenario& s) {
+  const int n = s.model->dof();
+  m.require_map(
+      "MuJoCo options (a map with contacts, joint_limits, joint_dynamics, inertial_error, "
+      "joint_damping, joint_friction)");
+  m.allow_keys({"contacts", "joint_limits", "joint_dynamics", "inertial_error", "joint_damping",
+                "joint_friction"});
+  MujocoOptions& o = s.mujoco_options;
+  if (auto c = m.find("contacts")) o.contacts = c->boolean();
+  if (auto l = m.find("joint_limits")) o.joint_limits = l->boolean();
+  if (auto d = m.find("joint_dynamics")) o.joint_dynamics = d->boolean();
+  if (auto e = m.find("inertial_error")) {
+    e->require_map("an inertial error (a map with mass_inertia, com_shift, seed)");
+    e->allow_keys({"mass_inertia", "com_shift", "seed"});
+    if (auto p = e->find("mass_inertia")) {
+      o.inertial_error.mass_inertia = p->number();
+      if (!(o.inertial_error.mass_inertia >= 0 && o.inertial_error.mass_inertia < 1))
+        p->fail("expected a relative bound in [0, 1), got " + p->describe());
+    }
+    if (auto c = e->find("com_shift")) {
+      o.inertial_error.com_shift = c->number();
+      if (!(o.inertial_error.com_shift >= 0))
+        c->fail("expected a shift >= 0 m, got " + c->describe());
+    }
+    if (auto seed = e->find("seed")) o.inertial_error.seed = read_seed(*seed);
+  }
+  if (auto d = m.find("joint_damping")) o.joint_damping = read_per_joint(*d, n, "N m s/rad");
+  if (auto f = m.find("joint_friction")) o.joint_friction = read_per_joint(*f, n, "N m");
+  if ((o.joint_damping.size() || o.joint_friction.size()) && o.joint_dynamics)
+    m.fail("joint_damping and joint_friction replace the URDF's; they exclude joint_dynamics");
+}
+
+void read_disturbances(const YamlValue& v, Scenario& s) {
+  const int n = s.model->dof();
+  v.require_map(
+      "loop disturbances (a map with actuation_delay, measurement_noise, torque_limits, pushes)");
+  v.allow_keys({"actuation_delay", "measurement_noise", "torque_limits", "pushes"});
+  LoopDisturbances& d = s.simulation.disturbances;
+  if (auto a = v.find("actuation_delay")) {
+    d.actuation_delay = a->integer();
+    if (d.actuation_delay < 0)
+      a->fail("expected a delay >= 0 in control periods, got " + a->describe());
+  }
+  if (auto m = v.find("measurement_noise")) {
+    m->require_map("measurement noise (a map with q, qd: standard deviations, and seed)");
+    m->allow_keys({"q", "qd", "seed"});
+    auto deviation = [](const YamlValue& x) {
+      const double value = x.number();
+      if (value < 0) x.fail("expected a standard deviation >= 0, got " + x.describe());
+      return value;
+    };
+    if (auto q = m->find("q")) d.q_noise = deviation(*q);
+    if (auto qd = m->find("qd")) d.qd_noise = deviation(*qd);
+    if (auto seed = m->find("seed")) d.noise_seed = read_seed(*seed);
+  }
+  if (auto t = v.find("torque_limits")) {
+    if (t->is_scalar() && t->text() == "urdf") {
+      d.torque_limit = s.model->effort_limit();
+    } else if (t->is_sequence()) {
+      d.torque_limit = read_joint_vector(*t, n);
+      for (int j = 0; j < n; ++j)
+        if (!(d.torque_limit(j) > 0))
+          t->element(j).fail("expected a torque limit > 0, got " + t->element(j).describe());
+    } else {
+      t->fail("expected 'urdf' (the model's effort limits) or a list of " + std::to_string(n) +
+              " limits, got " + t->describe());
+    }
+  }
+  if (auto pushes = v.find("pushes")) {
+    pushes->require_sequence(-1, "a list of pushes ({body, force, start, duration})");
+    if (s.plant != PlantKind::Mujoco) pushes->fail("pushes need 'plant: mujoco'");
+    for (int i = 0; i < pushes->size(); ++i) {
+      const YamlValue p = pushes->element(i);
+      p.require_map("a push (a map with body, force, start, duration)");
+      p.allow_keys({"body", "force", "start", "duration"});
+      ExternalPush push;
+      push.body = p.get("body").text();
+      push.force = p.get("force").vector(3);
+      push.start = p.get("start").number();
+      push.duration = p.get("duration").positive_number();
+      d.pushes.push_back(push);
+    }
+  }
+}
+
 // ------------------------------------------------------------------ simulation
 
 void read_simulation(const YamlValue& v, Scenario& s) {
   v.require_map("simulation settings (a map with duration, dt, integrator, plant, ...)");
-  v.allow_keys({"duration", "dt", "integrator", "plant", "mujoco", "max_abs_tau", "max_abs_qd",
-                "max_wall_seconds"});
+  v.allow_keys({"duration", "dt", "integrator", "plant", "mujoco", "disturbances", "max_abs_tau",
+                "max_abs_qd", "max_wall_seconds"});
   SimulationSettings& sim = s.simulation;
   sim.duration = v.get("duration").positive_number();
   if (auto dt = v.find("dt")) {
@@ -617,12 +718,9 @@ void read_simulation(const YamlValue& v, Scenario& s) {
   }
   if (auto m = v.find("mujoco")) {
     if (s.plant != PlantKind::Mujoco) m->fail("MuJoCo options need 'plant: mujoco'");
-    m->require_map("MuJoCo options (a map with contacts, joint_limits, joint_dynamics)");
-    m->allow_keys({"contacts", "joint_limits", "joint_dynamics"});
-    if (auto c = m->find("contacts")) s.mujoco_options.contacts = c->boolean();
-    if (auto l = m->find("joint_limits")) s.mujoco_options.joint_limits = l->boolean();
-    if (auto d = m->find("joint_dynamics")) s.mujoco_options.joint_dynamics = d->boolean();
+    read_mujoco_options(*m, s);
   }
+  if (auto d = v.find("disturbances")) read_disturbances(*d, s);
   auto bound = [](const YamlValue& b) {
     const double x = b.number_or_infinity();
     if (!(x > 0)) b.fail("expected a positive bound (or .inf for none), got " + b.describe());
@@ -696,7 +794,13 @@ Scenario read_document(const YamlValue& root, const std::string& source,
   // output exists
   std::unique_ptr<TrackingController> controller = make_controller(s);
   for (const std::string& w : controller->warnings()) add_warning(s, w);
-  make_plant(s);
+  const std::unique_ptr<Plant> plant = make_plant(s);
+  const std::vector<ExternalPush>& pushes = s.simulation.disturbances.pushes;
+  for (std::size_t i = 0; i < pushes.size(); ++i)
+    if (plant->external_force_body(pushes[i].body) < 0)
+      throw ScenarioError(s.source,
+                          "simulation.disturbances.pushes[" + std::to_string(i) + "].body",
+                          "the plant has no body '" + pushes[i].body + "' to push");
   return s;
 }
 

@@ -9,6 +9,8 @@ const char* to_string(Integrator integrator) {
 }
 
 Plant::~Plant() = default;
+int Plant::external_force_body(const std::string&) const { return -1; }
+bool Plant::set_external_force(int, const Eigen::Vector3d&) { return false; }
 
 ModelPlant::ModelPlant(const RobotModel& model, Integrator integrator)
     : model_(model.clone()), integrator_(integrator), llt_(model.dof()) {

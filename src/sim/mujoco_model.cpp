@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <functional>
 #include <mutex>
+#include <random>
 #include <stdexcept>
 
 #include "../model/urdf_support.hpp"
@@ -222,6 +224,33 @@ PreparedUrdf prepare_urdf(const std::string& xml, const MujocoOptions& options,
 // only (an unstable step is reported by MujocoPlant as a non-finite state).
 void print_mujoco_warning(const char* message) { std::fprintf(stderr, "MuJoCo: %s\n", message); }
 
+// InertialPerturbation (mujoco_model.hpp) on a compiled model; the derived
+// constants (subtree masses, ...) are computed again afterwards.
+static void perturb_inertia(mjModel* m, const InertialPerturbation& p, const std::string& source) {
+  if (!(p.mass_inertia >= 0.0 && p.mass_inertia < 1.0) || !(p.com_shift >= 0.0) ||
+      !std::isfinite(p.com_shift))
+    throw std::invalid_argument(source +
+                                ": an inertial perturbation needs 0 <= mass_inertia < 1 and a "
+                                "finite com_shift >= 0");
+  std::mt19937_64 rng(p.seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> normal;
+  for (int b = 1; b < m->nbody; ++b) {
+    if (m->body_weldid[b] == 0 || !(m->body_mass[b] > 0.0)) continue;
+    const double factor = 1.0 + p.mass_inertia * (2.0 * unit(rng) - 1.0);
+    m->body_mass[b] *= factor;
+    for (int i = 0; i < 3; ++i) m->body_inertia[3 * b + i] *= factor;
+    // uniform in the ball: an isotropic direction, a radius with density ∝ r²
+    Eigen::Vector3d direction(normal(rng), normal(rng), normal(rng));
+    const double radius = p.com_shift * std::cbrt(unit(rng));
+    if (direction.norm() > 0.0) direction *= radius / direction.norm();
+    for (int i = 0; i < 3; ++i) m->body_ipos[3 * b + i] += direction(i);
+  }
+  MjDataPtr data(mj_makeData(m));
+  if (!data) throw std::runtime_error(source + ": MuJoCo could not allocate its data");
+  mj_setConst(m, data.get());
+}
+
 LoadedMujoco load_urdf(const std::string& urdf_path, const MujocoOptions& options) {
   return load_urdf_text(read_text_file(urdf_path, "the URDF file"), urdf_path, options);
 }
@@ -281,6 +310,7 @@ LoadedMujoco load_urdf_text(const std::string& urdf_xml, const std::string& urdf
   for (int j = 0; j < m->njnt; ++j) m->jnt_stiffness[j] = 0;
   if (!options.joint_limits) m->opt.disableflags |= mjDSBL_LIMIT;
   if (!options.contacts) m->opt.disableflags |= mjDSBL_CONTACT;
+  if (options.inertial_error.any()) perturb_inertia(m, options.inertial_error, urdf_path);
   return out;
 }
 
@@ -357,11 +387,14 @@ struct MujocoModelEvaluator::Impl {
 
 MujocoModelEvaluator::MujocoModelEvaluator(const std::string& urdf_path,
                                            const std::vector<std::string>& joint_names,
-                                           const std::string& base, const Eigen::Vector3d& gravity)
+                                           const std::string& base, const Eigen::Vector3d& gravity,
+                                           const InertialPerturbation& inertial_error)
     : impl_(std::make_unique<Impl>()) {
   Impl& w = *impl_;
   w.source = urdf_path;
-  w.loaded = detail::load_urdf(urdf_path, MujocoOptions{});
+  MujocoOptions options;
+  options.inertial_error = inertial_error;
+  w.loaded = detail::load_urdf(urdf_path, options);
   mjModel* m = w.loaded.model.get();
   w.joints = detail::map_joints(m, joint_names, urdf_path);
   w.data.reset(mj_makeData(m));

@@ -31,6 +31,7 @@ MujocoPlant::MujocoPlant(const std::string& urdf_path, const std::vector<std::st
   w.loaded = detail::load_urdf(urdf_path, options);
   mjModel* m = w.loaded.model.get();
   w.joints = detail::map_joints(m, joint_names, urdf_path);
+  set_joint_losses(options);
   m->opt.timestep = dt;
   m->opt.integrator = integrator == Integrator::RK4 ? mjINT_RK4 : mjINT_EULER;
   for (int i = 0; i < 3; ++i) m->opt.gravity[i] = gravity(i);
@@ -44,6 +45,34 @@ MujocoPlant::MujocoPlant(const std::string& urdf_path, const std::vector<std::st
 
 MujocoPlant::~MujocoPlant() = default;
 
+void MujocoPlant::set_joint_losses(const MujocoOptions& options) {
+  Impl& w = *impl_;
+  mjModel* m = w.loaded.model.get();
+  const int n = static_cast<int>(w.joints.size());
+  auto apply = [&](const Eigen::VectorXd& values, mjtNum* target, const char* what) {
+    if (values.size() == 0) return;
+    if (values.size() != n || !(values.array() >= 0.0).all() || !values.allFinite())
+      throw std::invalid_argument("MujocoPlant: expected " + std::to_string(n) +
+                                  " finite values >= 0 of joint " + what + ", got " +
+                                  std::to_string(values.size()));
+    for (int i = 0; i < n; ++i) target[w.joints[i].dof] = values(i);
+  };
+  apply(options.joint_damping, m->dof_damping, "damping");
+  apply(options.joint_friction, m->dof_frictionloss, "friction");
+}
+
+int MujocoPlant::external_force_body(const std::string& body) const {
+  return mj_name2id(impl_->loaded.model.get(), mjOBJ_BODY, body.c_str());
+}
+
+bool MujocoPlant::set_external_force(int body, const Eigen::Vector3d& force) {
+  Impl& w = *impl_;
+  if (body <= 0 || body >= w.loaded.model->nbody || !force.allFinite()) return false;
+  // xfrc_applied acts at the body's centre of mass, in the world frame
+  for (int i = 0; i < 3; ++i) w.data->xfrc_applied[6 * body + i] = force(i);
+  return true;
+}
+
 void MujocoPlant::reset(const Eigen::Ref<const Eigen::VectorXd>& q,
                         const Eigen::Ref<const Eigen::VectorXd>& qd) {
   if (q.size() != dof() || qd.size() != dof())
@@ -53,7 +82,7 @@ void MujocoPlant::reset(const Eigen::Ref<const Eigen::VectorXd>& q,
   Impl& w = *impl_;
   const mjModel* m = w.loaded.model.get();
   mjData* d = w.data.get();
-  mj_resetData(m, d);
+  mj_resetData(m, d);  // also clears external forces
   for (int i = 0; i < dof(); ++i) {
     d->qpos[w.joints[i].qpos] = q(i);
     d->qvel[w.joints[i].dof] = qd(i);

@@ -19,6 +19,7 @@
 //
 // MuJoCo types stay out of this header (the library links MuJoCo privately).
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +32,23 @@
 
 namespace hitrack {
 
+/// Random errors of the plant's inertial parameters against the URDF, for
+/// model-mismatch studies: the controller keeps the nominal model. Applied to
+/// MuJoCo's compiled model, which is the same as handing MuJoCo a URDF with
+/// the perturbed numbers. Each moving body with mass (one not welded to the
+/// world) gets, in MuJoCo's body order, a factor 1 + u on its mass and its
+/// inertia, u uniform in [−mass_inertia, mass_inertia], and its centre of mass
+/// moved by a vector uniform in the ball of radius com_shift (its frame).
+struct InertialPerturbation {
+  /// Relative bound p of the mass and inertia factors (0 ≤ p < 1).
+  double mass_inertia = 0.0;
+  /// Largest centre-of-mass shift, m (≥ 0).
+  double com_shift = 0.0;
+  /// Seed of the draws (std::mt19937_64).
+  std::uint64_t seed = 1;
+  bool any() const { return mass_inertia > 0.0 || com_shift > 0.0; }
+};
+
 /// What of the URDF MuJoCo keeps beyond rigid-body dynamics (all off by default).
 struct MujocoOptions {
   /// Keep `<collision>` geometry and MuJoCo's contact constraints.
@@ -39,6 +57,12 @@ struct MujocoOptions {
   bool joint_limits = false;
   /// Keep the URDF's `<dynamics damping friction>` (MuJoCo damping, friction loss).
   bool joint_dynamics = false;
+  /// Errors of the inertial parameters (none by default).
+  InertialPerturbation inertial_error;
+  /// Viscous damping (N m s/rad) and dry friction (MuJoCo's frictionloss, N m)
+  /// per joint in the controller model's order, replacing the URDF's; empty
+  /// for none (or the URDF's with joint_dynamics). MujocoPlant only.
+  Eigen::VectorXd joint_damping, joint_friction;
 };
 
 /// The URDF text handed to MuJoCo (see the header comment).
@@ -63,14 +87,18 @@ class MujocoModelEvaluator {
   /// \param base         the link whose frame is "world" for poses, Jacobians and
   ///                     `gravity`; it must be fixed to the URDF's root.
   /// \param gravity      gravitational acceleration in the base frame, m/s².
+  /// \param inertial_error  errors applied to MuJoCo's inertial parameters
+  ///                     (none by default; what a mismatch study's plant has).
   /// @throws std::runtime_error for an unreadable file; std::invalid_argument
   ///         for a file that is not a URDF, that MuJoCo cannot compile, a joint
   ///         list that does not match MuJoCo's joints, an unknown base body or
-  ///         one not fixed to the world. Both name the file.
+  ///         one not fixed to the world, an invalid inertial error. All name
+  ///         the file.
   /// @setup
   MujocoModelEvaluator(const std::string& urdf_path, const std::vector<std::string>& joint_names,
                        const std::string& base,
-                       const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81));
+                       const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81),
+                       const InertialPerturbation& inertial_error = {});
   ~MujocoModelEvaluator();
   MujocoModelEvaluator(const MujocoModelEvaluator&) = delete;
   MujocoModelEvaluator& operator=(const MujocoModelEvaluator&) = delete;

@@ -39,10 +39,12 @@ class MujocoPlant final : public Plant {
   /// \param integrator   MuJoCo's semi-implicit Euler or RK4 (see the header comment).
   /// \param dt           the time step, s (> 0, finite).
   /// \param gravity      gravitational acceleration in the URDF's root frame, m/s².
-  /// \param options      contacts, joint limits, joint damping and friction.
+  /// \param options      contacts, joint limits, joint damping and friction,
+  ///                     inertial errors.
   /// @throws std::invalid_argument for a dt that is not positive and finite, a
   ///         non-finite gravity, a file that is not a URDF, MuJoCo's compiler
-  ///         error, a missing or extra joint; std::runtime_error for an
+  ///         error, a missing or extra joint, joint damping or friction
+  ///         not of n finite values >= 0; std::runtime_error for an
   ///         unreadable file. Both name the file and what is wrong.
   /// @setup
   MujocoPlant(const std::string& urdf_path, const std::vector<std::string>& joint_names,
@@ -67,6 +69,12 @@ class MujocoPlant final : public Plant {
   const Eigen::VectorXd& q() const override { return q_; }
   const Eigen::VectorXd& qd() const override { return qd_; }
 
+  /// The MuJoCo body id of a URDF link, −1 if there is none (or the world).
+  int external_force_body(const std::string& body) const override;
+  /// As Plant::set_external_force(): MuJoCo's xfrc_applied of the body, kept
+  /// until changed or reset(). @realtime
+  bool set_external_force(int body, const Eigen::Vector3d& force) override;
+
   /// Simulated time since reset(), s.
   double time() const;
   Integrator integrator() const { return integrator_; }
@@ -74,6 +82,7 @@ class MujocoPlant final : public Plant {
  private:
   struct Impl;
   void read_state();
+  void set_joint_losses(const MujocoOptions& options);
   std::unique_ptr<Impl> impl_;
   Integrator integrator_;
   Eigen::VectorXd q_, qd_;

@@ -37,6 +37,19 @@ class Plant {
   virtual const Eigen::VectorXd& q() const = 0;
   /// Joint velocities, size n.
   virtual const Eigen::VectorXd& qd() const = 0;
+
+  /// The index of a body that set_external_force() can push, or −1 if this
+  /// plant has no such body or cannot apply external forces (the default).
+  /// @param body  the body (URDF link) name.
+  /// @setup
+  virtual int external_force_body(const std::string& body) const;
+  /// Applies a force (N, world frame) at the centre of mass of a body from the
+  /// next step() on, until it is changed (zero to stop).
+  /// @param body   an index from external_force_body().
+  /// @param force  the force, world frame.
+  /// @return false if the plant cannot (the default) or the index is invalid.
+  /// @realtime (MujocoPlant)
+  virtual bool set_external_force(int body, const Eigen::Vector3d& force);
 };
 
 }  // namespace hitrack

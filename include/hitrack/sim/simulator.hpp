@@ -11,6 +11,7 @@
 #include <string>
 
 #include "hitrack/control/controller.hpp"
+#include "hitrack/sim/loop_disturbances.hpp"
 #include "hitrack/sim/plant.hpp"
 
 namespace hitrack {
@@ -23,6 +24,9 @@ struct SimulationSettings {
   double max_abs_qd = 1e3;
   /// Wall-clock budget in seconds (the run stops, incomplete, past it).
   double max_wall_seconds = 600.0;
+  /// Noise, delay, torque saturation and pushes between controller and plant
+  /// (loop_disturbances.hpp); none by default.
+  LoopDisturbances disturbances;
 };
 
 struct SimulationResult {
@@ -35,11 +39,17 @@ struct SimulationResult {
   /// True for stops that mean the closed loop failed (all but "wall_clock").
   bool diverged = false;
   long steps = 0;
+  /// Largest |τ_j| the controller commanded (before any saturation).
   double max_abs_tau = 0.0;
+  /// With a torque limit: the steps at which the drive clipped some τ_j, and
+  /// the time of the last one (NaN if none).
+  long saturated_steps = 0;
+  double last_saturated_time = std::numeric_limits<double>::quiet_NaN();
 };
 
-/// Called after every control step with the time, the state it was computed
-/// from and the controller (its diagnostics() hold τ, errors, ranks).
+/// Called after every control step with the time, the plant's true state (the
+/// controller saw it with the measurement noise of the settings, if any) and
+/// the controller (its diagnostics() hold τ, errors, ranks).
 using StepObserver = std::function<void(double t, const Eigen::VectorXd& q,
                                         const Eigen::VectorXd& qd, const TrackingController&)>;
 /// Called about once per wall-clock second with the fraction done.
@@ -54,9 +64,11 @@ using ProgressCallback = std::function<void(double fraction)>;
 /// @param progress    called about once per wall-clock second (may be empty).
 /// @return how far it got and why it stopped.
 /// @throws std::invalid_argument for a dt that is not finite and > 0, a
-///         duration that is not finite and ≥ 0, or a plant with another number
-///         of joints than the controller's model; whatever plant.step() or the
-///         callbacks throw.
+///         duration that is not finite and ≥ 0, a plant with another number
+///         of joints than the controller's model, disturbances that do not fit
+///         (a negative delay or noise, a torque limit not of size n or not > 0,
+///         a push on a body the plant cannot push); whatever plant.step() or
+///         the callbacks throw.
 /// @setup An offline loop: it allocates (its buffers, the stop reason).
 SimulationResult simulate(TrackingController& controller, Plant& plant,
                           const SimulationSettings& settings, const StepObserver& observer = {},

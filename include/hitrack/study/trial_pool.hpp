@@ -1,0 +1,33 @@
+#pragma once
+// Runs many trials of one scenario file on worker threads. Each worker loads
+// the scenario itself (a Scenario's references are shared by its controllers,
+// so one Scenario serves one thread) and takes trials in order from a shared
+// counter; results come back in the order of the specs.
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hitrack/study/trial.hpp"
+
+namespace hitrack {
+
+/// Called from the workers (serialised) after each trial with done and total.
+using TrialProgress = std::function<void(std::size_t done, std::size_t total)>;
+
+/// Runs `specs` on `scenario_path`'s scenario with `workers` threads.
+/// @param scenario_path  the scenario file.
+/// @param specs          the trials.
+/// @param criteria       how runs are judged.
+/// @param workers        threads (≥ 1; more than trials are not started).
+/// @param progress       called after each trial (may be empty).
+/// @return one result per spec, in order.
+/// @throws ScenarioError if the scenario cannot be loaded.
+/// @setup
+std::vector<TrialResult> run_trials(const std::string& scenario_path,
+                                    const std::vector<TrialSpec>& specs,
+                                    const TrialCriteria& criteria, int workers,
+                                    const TrialProgress& progress = {});
+
+}  // namespace hitrack
