@@ -86,12 +86,10 @@ std::string command_line_of(const RobustnessArguments& a) {
     for (std::size_t i = 0; i < a.only.size(); ++i) c += (i ? "," : "") + a.only[i];
   }
   if (a.quick) c += " --quick";
-  const std::pair<const char*, int> sizes[] = {{"--fig4d-starts", a.fig4d_starts},
-                                               {"--fig4d-rk4-starts", a.fig4d_rk4_starts},
-                                               {"--fig6-starts", a.fig6_starts},
-                                               {"--mismatch-samples", a.mismatch_samples},
-                                               {"--noise-seeds", a.noise_seeds},
-                                               {"--torque-limit-starts", a.torque_limit_starts}};
+  const std::pair<const char*, int> sizes[] = {
+      {"--fig4d-starts", a.fig4d_starts}, {"--fig4d-rk4-starts", a.fig4d_rk4_starts},
+      {"--fig6-starts", a.fig6_starts},   {"--mismatch-samples", a.mismatch_samples},
+      {"--noise-seeds", a.noise_seeds},   {"--torque-limit-starts", a.torque_limit_starts}};
   for (const auto& [flag, value] : sizes)
     if (value >= 0) c += std::string(" ") + flag + " " + std::to_string(value);
   if (a.seed != 1) c += " --seed " + std::to_string(a.seed);
@@ -128,7 +126,8 @@ int keep_failures(const StudyGroup& g, const std::vector<TrialResult>& results,
   if (keep <= 0) return 0;
   std::string base;
   try {
-    base = read_text_file((data / g.scenario).string(), "the scenario");
+    base =
+        apply_overrides(read_text_file((data / g.scenario).string(), "the scenario"), g.overrides);
   } catch (const TextFileError&) {
     return 0;
   }
@@ -140,20 +139,21 @@ int keep_failures(const StudyGroup& g, const std::vector<TrialResult>& results,
     ++kept[r.spec.cell];
     fs::create_directories(folder);
     const std::string name = g.id + "_" + std::to_string(&r - results.data());
-    const std::string why =
-        r.simulation.completed ? "completed without converging"
-                               : "stopped (" + r.simulation.stop_reason + ") at t = " +
-                                     std::to_string(r.simulation.stopped_at.value_or(0.0)) + " s";
+    const std::string why = r.simulation.completed
+                                ? "completed without converging"
+                                : "stopped (" + r.simulation.stop_reason + ") at t = " +
+                                      std::to_string(r.simulation.stopped_at.value_or(0.0)) + " s";
     const std::string urdf =
         scenario.robot.kind == RobotDescription::Kind::Urdf
             ? fs::relative(scenario.robot.urdf_path, fs::absolute(folder)).string()
             : "";
-    write_file(folder / (name + ".yaml"),
-               trial_yaml(base, r.spec, name,
-                          "A run of `hitrack robustness` (" + g.id + ", cell \"" + r.spec.cell +
-                              "\", trial " + std::to_string(r.spec.index) + ") kept as a failure: " +
-                              why + ".\nRun it with `hitrack run` to see it.",
-                          urdf));
+    write_file(
+        folder / (name + ".yaml"),
+        trial_yaml(base, r.spec, name,
+                   "A run of `hitrack robustness` (" + g.id + ", cell \"" + r.spec.cell +
+                       "\", trial " + std::to_string(r.spec.index) + ") kept as a failure: " + why +
+                       ".\nRun it with `hitrack run` to see it.",
+                   urdf));
     ++written;
   }
   return written;
@@ -176,8 +176,9 @@ int execute_robustness(const RobustnessArguments& args) {
     std::cerr << "hitrack robustness: " << e.what() << '\n';
     return 2;
   }
-  const int jobs = args.jobs > 0 ? args.jobs
-                                 : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int jobs = args.jobs > 0
+                       ? args.jobs
+                       : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   std::size_t total = 0;
   for (const StudyGroup& g : groups) total += g.specs.size();
   std::cerr << "hitrack robustness: " << groups.size() << " groups, " << total << " runs on "
@@ -195,19 +196,22 @@ int execute_robustness(const RobustnessArguments& args) {
     const auto start = std::chrono::steady_clock::now();
     int failures = 0;
     for (const StudyGroup& g : groups) {
-      const std::vector<TrialResult> results = run_trials(
-          (*data / g.scenario).string(), g.specs, options.criteria, jobs, progress_for(g.id));
+      const std::vector<TrialResult> results =
+          run_trials((*data / g.scenario).string(), g.overrides, g.specs, options.criteria, jobs,
+                     progress_for(g.id));
       write_file(staged.staging() / (g.id + ".csv"), trials_csv(results));
-      failures += keep_failures(g, results, *data, staged.staging() / "failures", args.keep_failures);
+      failures +=
+          keep_failures(g, results, *data, staged.staging() / "failures", args.keep_failures);
       summary["groups"].push_back(summarise_group(g, results));
     }
     summary["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     write_file(staged.staging() / "summary.json", summary.dump(2) + "\n");
     std::ostringstream report;
-    report << "# Robustness envelope\n\nMeasured at commit `" << summary["commit"].get<std::string>()
-           << "` with `" << args.command_line << "` (" << jobs << " threads, "
-           << static_cast<int>(summary["wall_seconds"].get<double>()) << " s). A run converged "
+    report << "# Robustness envelope\n\nMeasured at commit `"
+           << summary["commit"].get<std::string>() << "` with `" << args.command_line << "` ("
+           << jobs << " threads, " << static_cast<int>(summary["wall_seconds"].get<double>())
+           << " s). A run converged "
            << "if it completed and every deciding error (e_O, e_p, e_q where the scenario has "
               "metrics, every task's ‖x̃_i‖ otherwise) stayed below "
            << options.criteria.tolerance << " over the last " << options.criteria.final_window
@@ -221,7 +225,8 @@ int execute_robustness(const RobustnessArguments& args) {
       if (!python) {
         std::cerr << "warning: no plots: " << problem << '\n';
       } else {
-        const ProcessResult r = run_plot_script(*python, script.string(), staged.staging().string());
+        const ProcessResult r =
+            run_plot_script(*python, script.string(), staged.staging().string());
         if (r.exit_code != 0) std::cerr << "warning: the plots failed:\n" << r.output;
       }
     }
@@ -247,8 +252,9 @@ void register_robustness_command(CLI::App& app, int& exit_code) {
       "Measure the robustness envelope (random starts, model mismatch, delay and noise, torque "
       "limits, pushes) into --out: report.md, summary.json, CSVs, plots, failure scenarios");
   cmd->add_option("--out", args->out, "Output folder (replaced if it holds an earlier result)");
-  cmd->add_option("--only", args->only,
-                  "Studies to run: basin, mismatch, delay_noise, torque_limits, pushes (default all)")
+  cmd->add_option(
+         "--only", args->only,
+         "Studies to run: basin, mismatch, delay_noise, torque_limits, pushes (default all)")
       ->delimiter(',');
   cmd->add_flag("--quick", args->quick, "Small sizes (a smoke test, minutes), not the full study");
   cmd->add_option("--fig4d-starts", args->fig4d_starts, "Basin starts per fig4d cell (Euler 1 ms)")

@@ -74,6 +74,7 @@ set(HITRACK_IO_SOURCES
 set(HITRACK_STUDY_SOURCES
   study/error_channels.cpp
   study/robustness_study.cpp
+  study/scenario_overrides.cpp
   study/start_sampler.cpp
   study/trial.cpp
   study/trial_pool.cpp)

@@ -71,13 +71,13 @@ Recorded run(const LoopDisturbances& d, double duration = 0.05) {
   st.duration = duration;
   st.disturbances = d;
   Recorded r;
-  r.result = simulate(*controller, plant, st,
-                      [&](double, const Eigen::VectorXd& q, const Eigen::VectorXd&,
-                          const TrackingController& c) {
-                        r.commanded.push_back(c.diagnostics().tau);
-                        r.measured_q.push_back(c.model().q());
-                        r.true_q.push_back(q);
-                      });
+  r.result = simulate(
+      *controller, plant, st,
+      [&](double, const Eigen::VectorXd& q, const Eigen::VectorXd&, const TrackingController& c) {
+        r.commanded.push_back(c.diagnostics().tau);
+        r.measured_q.push_back(c.model().q());
+        r.true_q.push_back(q);
+      });
   r.applied = plant.applied;
   return r;
 }

@@ -36,8 +36,8 @@ std::vector<TrialSpec> basin_specs(const std::string& scenario, double amplitude
   s.joint_trajectories.at("qd")->evaluate(s.joint_trajectory_start.at("qd"), x, xd, xdd);
   StartBox box;
   box.amplitude = amplitude;
-  const auto starts = sample_starts(x, s.model->position_lower(), s.model->position_upper(), box,
-                                    count, seed);
+  const auto starts =
+      sample_starts(x, s.model->position_lower(), s.model->position_upper(), box, count, seed);
   std::vector<TrialSpec> specs;
   for (int i = 0; i < count; ++i) {
     TrialSpec t;
@@ -83,7 +83,7 @@ TEST(StartSampler, DrawsInsideTheBoxAndTheLimitsReproducibly) {
 // (Euler, 1 ms) converges below 1e-3 within the run.
 TEST(RobustnessBasin, Fig4dFrom200StartsWithinHalfARadianAllConverge) {
   const auto specs = basin_specs("fig4d", 0.5, 200, 2026);
-  const auto results = run_trials(scenario_path("fig4d"), specs, TrialCriteria{}, 2);
+  const auto results = run_trials(scenario_path("fig4d"), {}, specs, TrialCriteria{}, 2);
   int converged = 0;
   double slowest = 0;
   for (const TrialResult& r : results) {
@@ -100,7 +100,7 @@ TEST(RobustnessBasin, Fig4dFrom200StartsWithinHalfARadianAllConverge) {
 
 TEST(RobustnessBasin, Fig6From20StartsWithinATenthOfARadianConverge) {
   const auto specs = basin_specs("fig6_mujoco", 0.1, 20, 2026);
-  const auto results = run_trials(scenario_path("fig6_mujoco"), specs, TrialCriteria{}, 2);
+  const auto results = run_trials(scenario_path("fig6_mujoco"), {}, specs, TrialCriteria{}, 2);
   for (const TrialResult& r : results) {
     ASSERT_TRUE(r.error.empty()) << r.error;
     EXPECT_TRUE(r.converged) << "start " << r.spec.index << ": " << r.simulation.stop_reason;
@@ -119,7 +119,7 @@ TEST(RobustnessMismatch, Fig4dAt20PercentStaysWithinFiveTimesTheNominalErrors) {
   TrialSpec perturbed = nominal;
   perturbed.inertial_error = InertialPerturbation{0.2, 0.01, 1};
   const auto results =
-      run_trials(scenario_path("fig4d_mujoco"), {nominal, perturbed}, TrialCriteria{}, 2);
+      run_trials(scenario_path("fig4d_mujoco"), {}, {nominal, perturbed}, TrialCriteria{}, 2);
   ASSERT_TRUE(results[0].converged && results[1].converged);
   for (std::size_t k = 0; k < results[0].figures.size(); ++k) {
     const double base = results[0].figures[k].max_after_settle;
@@ -222,8 +222,8 @@ TEST(RobustnessSummary, CountsPerCellAndStops) {
 TEST(RobustnessGroups, UnknownStudyIsRejectedByName) {
   RobustnessOptions o;
   o.studies = {"basin", "earthquake"};
-  test::expect_message<std::invalid_argument>(
-      [&] { robustness_groups(HITRACK_SOURCE_DIR, o); }, {"unknown study 'earthquake'", "pushes"});
+  test::expect_message<std::invalid_argument>([&] { robustness_groups(HITRACK_SOURCE_DIR, o); },
+                                              {"unknown study 'earthquake'", "pushes"});
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // TrackingLaw (one pass over the tasks, T⁻¹ by forward substitution, block
 // products) against a dense transcription of (16)–(22): T and Ṫ formed, K, D,
 // Λ, Γ, Γ_d as full m×m matrices, T⁻¹ by a triangular solve.
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -76,11 +78,29 @@ DenseLaw dense_law(const LawCase& c, const StackLayout& layout, const StackDecom
   DenseLaw r;
   r.v = d.jbar * c.qd;
   const Eigen::VectorXd w = T.triangularView<Eigen::UnitLower>().solve(c.xd);
-  r.v_r = Pi * w - K * c.err;
+  // the feedback K x̃ = Π k, k = K′Π x̃, and its derivative Π̇ k + Π k̇; where a
+  // task's ‖k_i‖ exceeds its bound ρ_i, k_i → σ k_i and k̇_i → σ (E − k̂ k̂ᵀ) k̇_i
+  Eigen::VectorXd k = Kp * Pi * c.err;
+  Eigen::VectorXd k_dot = Kp * (d.Pi_dot * c.err + Pi * (c.J * c.qd - c.xd));
+  for (int i = 0; i < layout.count(); ++i) {
+    const int o = layout.offsets[i], mi = layout.dims[i];
+    const double norm = k.segment(o, mi).norm(), bound = gains[i].max_feedback_velocity;
+    if (!(norm > bound)) continue;
+    const Eigen::VectorXd unit = k.segment(o, mi) / norm;
+    const Eigen::MatrixXd projector = Eigen::MatrixXd::Identity(mi, mi) - unit * unit.transpose();
+    k_dot.segment(o, mi) = bound / norm * projector * k_dot.segment(o, mi);
+    k.segment(o, mi) *= bound / norm;
+  }
+  r.v_r = Pi * w - Pi * k;
   r.s = r.v - r.v_r;
   const Eigen::VectorXd w_dot = T.triangularView<Eigen::UnitLower>().solve(c.xdd - T_dot * w);
-  const Eigen::VectorXd vr_dot =
-      d.Pi_dot * w + Pi * w_dot - K_dot * c.err - K * (c.J * c.qd - c.xd);
+  const Eigen::VectorXd vr_dot = d.Pi_dot * w + Pi * w_dot - d.Pi_dot * k - Pi * k_dot;
+  // without bounds this is the paper's K = Π K′ Π, K̇ = Π̇ K′ Π + Π K′ Π̇ form
+  EXPECT_TRUE(
+      std::any_of(gains.begin(), gains.end(),
+                  [](const LawGains& g) { return std::isfinite(g.max_feedback_velocity); }) ||
+      max_abs(vr_dot - (d.Pi_dot * w + Pi * w_dot - K_dot * c.err - K * (c.J * c.qd - c.xd))) <=
+          1e-9 * std::max(1.0, max_abs(vr_dot)));
   const Eigen::VectorXd f =
       law == ControlLaw::Decoupled
           ? Eigen::VectorXd(Lambda * vr_dot + Gamma_d * r.v_r + (Gamma - Gamma_d) * r.v - D * r.s)
@@ -170,6 +190,51 @@ TEST(TrackingLaw, AgreesWithTheDenseTranscription) {
   }
   EXPECT_GT(deficient, 10);
   EXPECT_GT(zero, 20);
+}
+
+// A bound ρ_i on ‖K′_i Π_i x̃_i‖ (TaskGains::max_feedback_velocity): half the
+// tasks get one below their feedback's length (they saturate), the others one
+// above it (they do not); the law agrees with the dense transcription of the
+// saturated feedback and its exact derivative.
+TEST(TrackingLaw, AgreesWithTheDenseTranscriptionWithFeedbackBounds) {
+  std::mt19937 rng(33);
+  const std::vector<std::pair<int, std::vector<int>>> stacks = {
+      {7, {3, 3, 1, 7}}, {6, {2, 1, 3, 6}}, {3, {2, 1, 3}}, {9, {6, 3, 9}}};
+  int saturated = 0, free = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const auto& [n, dims] = stacks[trial % stacks.size()];
+    const StackLayout layout(dims);
+    LawCase c = random_case(rng, n, layout.total);
+    c.err *= 10.0;  // errors of ~1, as far from the target as the bound is for
+    std::vector<LawGains> gains = random_gains(rng, layout);
+    Hierarchy h(n, layout, 0.05);
+    ASSERT_TRUE(h.compute(c.M, c.Mdot, c.J, c.Jdot));
+    const StackDecomposition& d = h.result();
+    for (int i = 0; i < layout.count(); ++i) {
+      const int o = layout.offsets[i], mi = layout.dims[i];
+      const double norm =
+          (gains[i].stiffness * d.Pi.block(o, o, mi, mi) * c.err.segment(o, mi)).norm();
+      if (norm == 0.0) continue;  // a rank-0 task: no feedback to bound
+      const bool bind = (i + trial) % 2 == 0;
+      gains[i].max_feedback_velocity = bind ? 0.3 * norm : 3.0 * norm;
+      (bind ? saturated : free) += 1;
+    }
+    Eigen::MatrixXd T, T_dot;
+    form_transformation(layout, c.J, c.Jdot, d, T, T_dot);
+    for (ControlLaw kind : {ControlLaw::Decoupled, ControlLaw::Feedforward}) {
+      TrackingLaw law(n, layout, gains, kind);
+      const Evaluated e = evaluate(law, d, c);
+      expect_agree(e, dense_law(c, layout, d, T, T_dot, gains, kind),
+                   std::string(to_string(kind)) + ", trial " + std::to_string(trial));
+      // and it is a different law from the unbounded one
+      std::vector<LawGains> unbounded = gains;
+      for (LawGains& g : unbounded) g.max_feedback_velocity = INFINITY;
+      TrackingLaw paper(n, layout, unbounded, kind);
+      EXPECT_GT(max_abs(evaluate(paper, d, c).v_r - e.v_r), 1e-3) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(saturated, 20);
+  EXPECT_GT(free, 20);
 }
 
 // The [13] baseline hands the law J̄⁻¹ with T = J J̄⁻¹ in full: the law's

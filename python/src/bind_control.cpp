@@ -103,7 +103,9 @@ void bind_control(py::module_& m) {
                   "Footnote 7: K' = 100 E, D' = 5 Lambda.")
       .def_readwrite("stiffness", &TaskGains::stiffness)
       .def_readwrite("damping", &TaskGains::damping)
-      .def_readwrite("damping_factor", &TaskGains::damping_factor);
+      .def_readwrite("damping_factor", &TaskGains::damping_factor)
+      .def_readwrite("max_feedback_velocity", &TaskGains::max_feedback_velocity,
+                     "Bound on |K'_i Pi_i x~_i| in v_r,i (inf: the paper's law).");
 
   py::class_<StackEntry>(m, "StackEntry", "One level of the stack: a task, its reference, gains.")
       .def(py::init([](std::shared_ptr<Task> task, const py::object& reference,

@@ -90,7 +90,10 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
     if (!positive_definite(e.gains.stiffness))
       throw std::invalid_argument(where + ": stiffness K' must be symmetric positive definite");
     const bool from_lambda = e.gains.damping.size() == 0;
-    law_gains.push_back({e.gains.stiffness, e.gains.damping, e.gains.damping_factor});
+    law_gains.push_back({e.gains.stiffness, e.gains.damping, e.gains.damping_factor,
+                         e.gains.max_feedback_velocity});
+    if (!(e.gains.max_feedback_velocity > 0.0))
+      throw std::invalid_argument(where + ": max_feedback_velocity must be > 0 (+inf for none)");
     if (from_lambda) {
       if (!(e.gains.damping_factor > 0.0) || !std::isfinite(e.gains.damping_factor))
         throw std::invalid_argument(where + ": damping factor must be > 0");

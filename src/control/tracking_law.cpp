@@ -1,5 +1,7 @@
 #include "hitrack/control/tracking_law.hpp"
 
+#include <limits>
+
 namespace hitrack {
 
 const char* to_string(ControlLaw law) {
@@ -16,6 +18,7 @@ TrackingLaw::TrackingLaw(int dof, StackLayout layout, const std::vector<LawGains
     const int o = layout_.offsets[i], mi = layout_.dims[i];
     const LawGains& g = gains.at(i);
     Kp_.block(o, o, mi, mi) = g.stiffness;
+    feedback_bound_.push_back(g.max_feedback_velocity);
     if (g.damping.size() == 0) {
       damping_factor_.push_back(g.damping_factor);
     } else {
@@ -23,7 +26,8 @@ TrackingLaw::TrackingLaw(int dof, StackLayout layout, const std::vector<LawGains
       Dp_fixed_.block(o, o, mi, mi) = g.damping;
     }
   }
-  for (Eigen::VectorXd* v : {&w_, &wdot_, &xtilde_dot_, &vr_dot_, &f_, &a_, &b_}) v->setZero(m);
+  for (Eigen::VectorXd* v : {&w_, &wdot_, &xtilde_dot_, &vr_dot_, &f_, &a_, &b_, &k_, &k_dot_})
+    v->setZero(m);
   nv_.setZero(n, kPassVectors);
 }
 
@@ -104,13 +108,34 @@ void TrackingLaw::task_terms(Pass<N>& L, int i, const LawInputs& in, const LawOu
   // v̇_r,i = Π̇_i (w_i − K′_i Π_i x̃_i) + Π_i (ẇ_i − K′_i (Π̇_i x̃_i + Π_i x̃̇_i)),
   // x̃̇_i = J_i q̇ − ẋ_d,i (the blocks of Π, Π̇ and K′ off the diagonal vanish)
   a.noalias() = Pi * x_err;
+  // With a feedback bound ρ_i (TaskGains::max_feedback_velocity) and ‖k‖ > ρ_i,
+  // k = K′_i Π_i x̃_i becomes σ k with σ = ρ_i/‖k‖, whose derivative is
+  // σ (E − k̂ k̂ᵀ) k̇ (k̂ = k/‖k‖, k̇ = K′_i d(Π_i x̃_i)/dt). Without a bound the
+  // expressions are the paper's, unchanged.
+  const double bound = feedback_bound_[i];
+  double scale = 1.0;
+  auto k = seg(k_), k_dot = seg(k_dot_);
+  if (bound < std::numeric_limits<double>::infinity()) {
+    k.noalias() = Kp * a;
+    const double norm = k.norm();
+    if (norm > bound) scale = bound / norm;
+  }
   b = w;
-  b.noalias() -= Kp * a;
+  if (scale < 1.0)
+    b -= scale * k;
+  else
+    b.noalias() -= Kp * a;
   v_r.noalias() = Pi * b;
   s = v - v_r;
   a.noalias() = Pid * x_err;
   a.noalias() += Pi * e;
-  wd.noalias() -= Kp * a;
+  if (scale < 1.0) {
+    k_dot.noalias() = Kp * a;
+    k_dot -= (k.dot(k_dot) / k.squaredNorm()) * k;
+    wd -= scale * k_dot;
+  } else {
+    wd.noalias() -= Kp * a;
+  }
   vrd.noalias() = Pid * b;
   vrd.noalias() += Pi * wd;
   L.y.noalias() += Jpi * vrd;

@@ -432,8 +432,9 @@ Eigen::MatrixXd read_gain_matrix(const YamlValue& v, int m) {
 TaskGains read_gains(const std::optional<YamlValue>& v, int m) {
   TaskGains gains = TaskGains::defaults(m);
   if (!v) return gains;
-  v->require_map("gains (a map with stiffness and damping or damping_factor)");
-  v->allow_keys({"stiffness", "damping", "damping_factor"});
+  v->require_map(
+      "gains (a map with stiffness, damping or damping_factor, and max_feedback_velocity)");
+  v->allow_keys({"stiffness", "damping", "damping_factor", "max_feedback_velocity"});
   if (auto k = v->find("stiffness")) gains.stiffness = read_gain_matrix(*k, m);
   if (v->has("damping") && v->has("damping_factor"))
     v->fail(
@@ -443,6 +444,11 @@ TaskGains read_gains(const std::optional<YamlValue>& v, int m) {
   if (auto f = v->find("damping_factor")) {
     gains.damping = Eigen::MatrixXd();
     gains.damping_factor = f->positive_number();
+  }
+  if (auto b = v->find("max_feedback_velocity")) {
+    gains.max_feedback_velocity = b->number_or_infinity();
+    if (!(gains.max_feedback_velocity > 0))
+      b->fail("expected a bound > 0 (or .inf for none), got " + b->describe());
   }
   return gains;
 }

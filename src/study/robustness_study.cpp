@@ -19,8 +19,8 @@ namespace {
 using json = nlohmann::json;
 
 const std::vector<std::string>& study_names() {
-  static const std::vector<std::string> names{"basin", "mismatch", "delay_noise",
-                                              "torque_limits", "pushes"};
+  static const std::vector<std::string> names{"basin", "mismatch", "delay_noise", "torque_limits",
+                                              "pushes"};
   return names;
 }
 
@@ -62,13 +62,18 @@ std::string amplitude_text(double a) {
 void add_basin_cells(StudyGroup& g, const ScenarioFacts& f, const std::vector<double>& amplitudes,
                      const std::vector<double>& velocities, int per_cell, std::uint64_t seed,
                      std::optional<Integrator> integrator, std::optional<double> dt) {
-  int cell_index = 0;
+  g.reference_q = f.q_ref;
   for (double v : velocities)
     for (double a : amplitudes) {
       StartBox box;
       box.amplitude = a;
       box.velocity = v;
-      const std::uint64_t cell_seed = seed * 1000003u + static_cast<std::uint64_t>(cell_index++);
+      // the cell's seed depends on its box only: groups that share a box
+      // (Euler, RK4, a bounded feedback, another gate) share its starts
+      const std::uint64_t cell_seed =
+          seed * 1000003u +
+          static_cast<std::uint64_t>(std::lround(1000 * std::min(a, M_PI))) * 7919u +
+          static_cast<std::uint64_t>(std::lround(1000 * v));
       const auto starts = sample_starts(f.q_ref, f.lower, f.upper, box, per_cell, cell_seed);
       const std::string cell = "q(0) − q_d(0) " + amplitude_text(a) + ", q̇(0) " +
                                (v > 0 ? "uniform ±" + number_text(v) + " rad/s" : "= 0");
@@ -97,10 +102,13 @@ TrialSpec plain_trial(const StudyGroup& g, const std::string& cell, int index) {
 
 StudyGroup mismatch_group(const std::string& scenario, const std::string& name,
                           const ScenarioFacts& f, const RobustnessOptions& o) {
-  StudyGroup g{"mismatch_" + name, "mismatch",
-               name + " on MuJoCo: inertial parameters ±p, centre of mass up to 1 cm, joint "
-                      "damping and friction in the plant only",
-               scenario, {}};
+  StudyGroup g{"mismatch_" + name,
+               "mismatch",
+               name +
+                   " on MuJoCo: inertial parameters ±p, centre of mass up to 1 cm, joint "
+                   "damping and friction in the plant only",
+               scenario,
+               {}};
   const int n = static_cast<int>(f.q_ref.size());
   TrialSpec nominal = plain_trial(g, "p = 0 (nominal)", 0);
   nominal.parameters = {{"p", 0.0}};
@@ -129,10 +137,13 @@ StudyGroup mismatch_group(const std::string& scenario, const std::string& name,
 
 StudyGroup delay_noise_group(const std::string& scenario, const std::string& name,
                              const RobustnessOptions& o) {
-  StudyGroup g{"delay_noise_" + name, "delay_noise",
-               name + " on MuJoCo: τ applied 1 or 2 periods late; measurement noise σ_q = "
-                      "1e-4 rad, σ_q̇ = 1e-3 rad/s",
-               scenario, {}};
+  StudyGroup g{"delay_noise_" + name,
+               "delay_noise",
+               name +
+                   " on MuJoCo: τ applied 1 or 2 periods late; measurement noise σ_q = "
+                   "1e-4 rad, σ_q̇ = 1e-3 rad/s",
+               scenario,
+               {}};
   auto add = [&](const std::string& cell, int delay, bool noise, int count) {
     for (int i = 0; i < count; ++i) {
       TrialSpec t = plain_trial(g, cell, i);
@@ -158,10 +169,12 @@ StudyGroup delay_noise_group(const std::string& scenario, const std::string& nam
 
 StudyGroup torque_limit_group(const std::string& scenario, const ScenarioFacts& f,
                               const RobustnessOptions& o) {
-  StudyGroup g{"torque_limits_fig6", "torque_limits",
+  StudyGroup g{"torque_limits_fig6",
+               "torque_limits",
                "fig6 on MuJoCo from offsets of 0.5 rad in every joint (random signs): the plant "
                "clips τ at the URDF effort limits, or not",
-               scenario, {}};
+               scenario,
+               {}};
   std::mt19937_64 rng(o.seed * 15485863u);
   std::bernoulli_distribution sign(0.5);
   const int n = static_cast<int>(f.q_ref.size());
@@ -187,10 +200,12 @@ StudyGroup torque_limit_group(const std::string& scenario, const ScenarioFacts& 
 }
 
 StudyGroup push_group(const std::string& scenario) {
-  StudyGroup g{"pushes_fig6", "pushes",
+  StudyGroup g{"pushes_fig6",
+               "pushes",
                "fig6 on MuJoCo: 20 N on the tool (body ee) for 0.2 s from t = 5 s, during the "
                "circle",
-               scenario, {}};
+               scenario,
+               {}};
   const std::vector<std::pair<std::string, Eigen::Vector3d>> directions{
       {"none", Eigen::Vector3d::Zero()},
       {"+x", Eigen::Vector3d(20, 0, 0)},
@@ -246,21 +261,49 @@ std::vector<StudyGroup> robustness_groups(const std::string& data_directory,
   const std::vector<double> fig4d_amplitudes{0.1, 0.3, 0.5, 1.0, 2.0, M_PI};
   if (wanted(o, "basin")) {
     const ScenarioFacts f4 = facts_of(path(fig4d));
-    StudyGroup euler{"basin_fig4d_euler", "basin",
-                     "fig4d (model plant), Euler at 1 ms: random starts", fig4d, {}};
+    StudyGroup euler{"basin_fig4d_euler",
+                     "basin",
+                     "fig4d (model plant), Euler at 1 ms: random starts",
+                     fig4d,
+                     {}};
     add_basin_cells(euler, f4, fig4d_amplitudes, {0.0, 2.0}, o.fig4d_starts_per_cell, o.seed, {},
                     {});
-    StudyGroup rk4{"basin_fig4d_rk4", "basin",
+    StudyGroup rk4{"basin_fig4d_rk4",
+                   "basin",
                    "fig4d (model plant), RK4 at 0.1 ms (controller and plant at 10 kHz): the "
                    "same random starts",
-                   fig4d, {}};
+                   fig4d,
+                   {}};
     add_basin_cells(rk4, f4, fig4d_amplitudes, {0.0, 2.0}, o.fig4d_rk4_starts_per_cell, o.seed,
                     Integrator::RK4, 1e-4);
-    StudyGroup fig6{"basin_fig6", "basin", "fig6 on MuJoCo, Euler at 1 ms: random starts", fig6_mj,
-                    {}};
+    StudyGroup fig6{
+        "basin_fig6", "basin", "fig6 on MuJoCo, Euler at 1 ms: random starts", fig6_mj, {}};
     add_basin_cells(fig6, facts_of(path(fig6_mj)), {0.05, 0.1, 0.3, 0.5}, {0.0},
                     o.fig6_starts_per_cell, o.seed, {}, {});
-    for (StudyGroup* g : {&euler, &rk4, &fig6})
+    // reported separately: not the paper's law (TaskGains::max_feedback_velocity)
+    StudyGroup bounded{"basin_fig4d_bounded",
+                       "basin",
+                       "fig4d (model plant), Euler at 1 ms, the feedback velocity bounded "
+                       "(‖K′Πx̃‖ ≤ 1 m/s for the position, 2 rad/s for the joints; not the "
+                       "paper's law): the same random starts",
+                       fig4d,
+                       {}};
+    bounded.overrides = {{"stack[0].gains.max_feedback_velocity", "1.0"},
+                         {"stack[1].gains.max_feedback_velocity", "2.0"}};
+    add_basin_cells(bounded, f4, fig4d_amplitudes, {0.0, 2.0}, o.fig4d_starts_per_cell, o.seed, {},
+                    {});
+    // another gating source: β and b on only where the current and the
+    // desired signal both say so (the default reads the desired one alone)
+    StudyGroup gates{"basin_fig6_gates_both",
+                     "basin",
+                     "fig6 on MuJoCo, Euler at 1 ms, both gates with source: both (current and "
+                     "desired): the same random starts as basin_fig6",
+                     fig6_mj,
+                     {}};
+    gates.overrides = {{"stack[0].source", "both"}, {"stack[3].source", "both"}};
+    add_basin_cells(gates, facts_of(path(fig6_mj)), {0.3, 0.5}, {0.0}, o.fig6_starts_per_cell,
+                    o.seed, {}, {});
+    for (StudyGroup* g : {&euler, &rk4, &bounded, &fig6, &gates})
       if (!g->specs.empty()) groups.push_back(std::move(*g));
   }
   if (wanted(o, "mismatch")) {
@@ -283,6 +326,9 @@ json summarise_group(const StudyGroup& group, const std::vector<TrialResult>& re
   g["study"] = group.study;
   g["title"] = group.title;
   g["scenario"] = group.scenario;
+  if (group.reference_q.size() > 0)
+    g["reference_q"] = std::vector<double>(group.reference_q.data(),
+                                           group.reference_q.data() + group.reference_q.size());
   std::vector<std::string> order;
   std::map<std::string, std::vector<const TrialResult*>> cells;
   for (const TrialResult& r : results) {
@@ -315,10 +361,13 @@ json summarise_group(const StudyGroup& group, const std::vector<TrialResult>& re
         t_conv.push_back(r->time_to_converge);
       }
       tau.push_back(r->simulation.max_abs_tau);
-      if (!r->simulation.completed) ++stops[r->simulation.stop_reason];
-      else if (!r->converged) ++stops["not_converged"];
+      if (!r->simulation.completed)
+        ++stops[r->simulation.stop_reason];
+      else if (!r->converged)
+        ++stops["not_converged"];
       saturated.push_back(static_cast<double>(r->simulation.saturated_steps) * r->dt);
-      if (r->simulation.saturated_steps > 0) last_saturated.push_back(r->simulation.last_saturated_time);
+      if (r->simulation.saturated_steps > 0)
+        last_saturated.push_back(r->simulation.last_saturated_time);
     }
     c["trials"] = trials.size();
     c["converged"] = converged;
@@ -341,10 +390,11 @@ json summarise_group(const StudyGroup& group, const std::vector<TrialResult>& re
         peak.push_back(r->figures[k].push_peak);
         recovery.push_back(r->figures[k].push_recovery);
       }
-      json ch = {{"max_after_settle", {{"median", number_json(median(after))},
-                                       {"max", number_json(largest(after))}}},
-                 {"at_settle", {{"median", number_json(median(at_settle))},
-                                {"max", number_json(largest(at_settle))}}}};
+      json ch = {
+          {"max_after_settle",
+           {{"median", number_json(median(after))}, {"max", number_json(largest(after))}}},
+          {"at_settle",
+           {{"median", number_json(median(at_settle))}, {"max", number_json(largest(at_settle))}}}};
       if (group.study == "pushes") {
         ch["push_peak"] = number_json(largest(peak));
         ch["push_recovery"] = number_json(largest(recovery));
@@ -352,6 +402,16 @@ json summarise_group(const StudyGroup& group, const std::vector<TrialResult>& re
       per_channel[channels[k]] = ch;
     }
     c["channels"] = per_channel;
+    // fig6: the tool held at the antipode of the circle point (e_p = 2r = 0.2 m)
+    // until the first b switch; counted by e_p at the settle time
+    const auto e_p = std::find(channels.begin(), channels.end(), "e_p");
+    if (e_p != channels.end()) {
+      const std::size_t k = static_cast<std::size_t>(e_p - channels.begin());
+      int antipode = 0;
+      for (const TrialResult* r : trials)
+        antipode += r->error.empty() && k < r->figures.size() && r->figures[k].at_settle > 0.15;
+      c["e_p_at_settle_above_0.15"] = antipode;
+    }
     list.push_back(c);
   }
   g["cells"] = list;
@@ -440,11 +500,15 @@ std::string robustness_markdown(const json& summary) {
     if (study == "pushes")
       for (const std::string& c : shown) o << " " << c << " peak / recovery (s) |";
     if (study == "torque_limits") o << " saturated (s), median / max | last saturation (s) |";
+    const bool antipode = study == "basin" && g.at("cells").size() > 0 &&
+                          g.at("cells")[0].contains("e_p_at_settle_above_0.15");
+    if (antipode) o << " e_p(3 s) > 0.15 m |";
     o << " stops |\n|---|---|---|---|---|";
     for (std::size_t k = 0; k < shown.size(); ++k) o << "---|";
     if (study == "pushes")
       for (std::size_t k = 0; k < shown.size(); ++k) o << "---|";
     if (study == "torque_limits") o << "---|---|";
+    if (antipode) o << "---|";
     o << "---|\n";
     for (const json& c : g.at("cells")) {
       const int trials = c.at("trials"), converged = c.at("converged");
@@ -468,11 +532,14 @@ std::string robustness_markdown(const json& summary) {
         o << " " << cell_number(c["saturated_seconds"]["median"]) << " / "
           << cell_number(c["saturated_seconds"]["max"]) << " | "
           << cell_number(c["last_saturation"]["max"]) << " |";
+      if (antipode) o << " " << c.at("e_p_at_settle_above_0.15").get<int>() << " |";
       std::string stops;
       for (const auto& [reason, count] : c.at("stops").items())
         stops += (stops.empty() ? "" : ", ") + reason + " " + std::to_string(count.get<int>());
       const int errors = c.at("errors");
-      if (errors) stops += (stops.empty() ? "" : ", ") + std::string("build errors ") + std::to_string(errors);
+      if (errors)
+        stops +=
+            (stops.empty() ? "" : ", ") + std::string("build errors ") + std::to_string(errors);
       o << " " << (stops.empty() ? "–" : stops) << " |\n";
     }
     o << "\n";

@@ -104,16 +104,16 @@ TrialResult run_trial(const Scenario& base, const TrialSpec& spec, const TrialCr
     const double dt = s.simulation.dt, duration = s.simulation.duration;
     out.dt = dt;
     const std::vector<ExternalPush>& pushes = s.simulation.disturbances.pushes;
-    const double push_start = pushes.empty() ? std::numeric_limits<double>::infinity()
-                                             : pushes.front().start;
+    const double push_start =
+        pushes.empty() ? std::numeric_limits<double>::infinity() : pushes.front().start;
     const double push_end = pushes.empty() ? push_start : push_start + pushes.front().duration;
     std::vector<double> last_bad_after_push(count, -1.0);
     double last_bad = -1.0;  // the last step at which a deciding channel was not below tolerance
     bool window_violated = false;
     double last_t = 0.0;
 
-    const StepObserver observer = [&](double t, const Eigen::VectorXd& q,
-                                      const Eigen::VectorXd& qd, const TrackingController& c) {
+    const StepObserver observer = [&](double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                      const TrackingController& c) {
       channels.evaluate(t, q, qd, c);
       last_t = t;
       for (std::size_t i = 0; i < count; ++i) {
@@ -149,9 +149,8 @@ TrialResult run_trial(const Scenario& base, const TrialSpec& spec, const TrialCr
   return out;
 }
 
-std::string trial_yaml(const std::string& base_yaml, const TrialSpec& spec,
-                       const std::string& name, const std::string& comment,
-                       const std::string& urdf) {
+std::string trial_yaml(const std::string& base_yaml, const TrialSpec& spec, const std::string& name,
+                       const std::string& comment, const std::string& urdf) {
   YAML::Node root = YAML::Load(base_yaml);
   if (!root.IsMap()) throw std::invalid_argument("trial_yaml: the scenario is not a YAML map");
   root["name"] = name;

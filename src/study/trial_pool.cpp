@@ -1,15 +1,32 @@
 #include "hitrack/study/trial_pool.hpp"
 
+#include "hitrack/common/text_file.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <exception>
+#include <filesystem>
 #include <functional>
 #include <mutex>
 #include <thread>
 
 namespace hitrack {
 
+Scenario load_with_overrides(const std::string& path, const ScenarioOverrides& overrides) {
+  if (overrides.empty()) return load_scenario(path);
+  std::string text;
+  try {
+    text = read_text_file(path, "the scenario");
+  } catch (const TextFileError& e) {
+    throw ScenarioError(path, "", "cannot read the file: " + e.reason());
+  }
+  const std::filesystem::path directory = std::filesystem::path(path).parent_path();
+  return parse_scenario(apply_overrides(text, overrides), path,
+                        directory.empty() ? "." : directory.string());
+}
+
 std::vector<TrialResult> run_trials(const std::string& scenario_path,
+                                    const ScenarioOverrides& overrides,
                                     const std::vector<TrialSpec>& specs,
                                     const TrialCriteria& criteria, int workers,
                                     const TrialProgress& progress) {
@@ -19,7 +36,8 @@ std::vector<TrialResult> run_trials(const std::string& scenario_path,
   // one Scenario per worker, loaded here, one after the other (loading builds
   // a trial plant, which must not run concurrently with another build)
   std::vector<Scenario> scenarios;
-  for (int w = 0; w < threads; ++w) scenarios.push_back(load_scenario(scenario_path));
+  for (int w = 0; w < threads; ++w)
+    scenarios.push_back(load_with_overrides(scenario_path, overrides));
   std::atomic<std::size_t> next{0};
   std::size_t done = 0;
   std::mutex report;

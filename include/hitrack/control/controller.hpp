@@ -20,6 +20,7 @@
 // finite (zero torque beyond gravity is never silently substituted: on a
 // non-ok status τ holds the last finite command and the caller decides).
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -55,6 +56,13 @@ struct TaskGains {
   Eigen::MatrixXd stiffness;
   Eigen::MatrixXd damping;
   double damping_factor = 5.0;
+  /// A bound ρ_i (> 0) on ‖K′_i Π_i x̃_i‖, the feedback part of the reference
+  /// velocity v_r,i = Π_i (w_i − K′_i Π_i x̃_i), in the task's velocity units:
+  /// beyond it the feedback keeps its direction at length ρ_i, as production
+  /// controllers bound the velocity they ask for far from the target. +inf
+  /// (the default) is the paper's law; a finite bound is not part of the
+  /// paper and Theorems 1–2 do not cover it (docs/robustness.md measures it).
+  double max_feedback_velocity = std::numeric_limits<double>::infinity();
   /// Footnote 7's defaults: K′ = 100·E, D′ = 5Λ.
   /// @param dim  m_i, the rows of the task the gains are for.
   /// @pre dim ≥ 1.

@@ -17,6 +17,7 @@
 // Tasks of rank 0 cost nothing beyond v_i = 0.
 // Everything is sized at construction; evaluate() allocates nothing.
 
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -35,6 +36,8 @@ const char* to_string(ControlLaw law);
 struct LawGains {
   Eigen::MatrixXd stiffness, damping;
   double damping_factor = 5.0;
+  /// ρ_i on ‖K′_i Π_i x̃_i‖ (TaskGains::max_feedback_velocity); +inf: none.
+  double max_feedback_velocity = std::numeric_limits<double>::infinity();
 };
 
 /// What the law reads besides the decomposition, at the current instant.
@@ -98,8 +101,10 @@ class TrackingLaw {
   StackLayout layout_;
   Eigen::MatrixXd Kp_, Dp_fixed_;       // m×m, block-diagonal K′ and fixed D′ blocks
   std::vector<double> damping_factor_;  // per task; 0 where D′ is fixed
-  // m-vectors, read and written by blocks: w, ẇ, x̃̇ = J q̇ − ẋ_d, v̇_r, f, scratch
-  Eigen::VectorXd w_, wdot_, xtilde_dot_, vr_dot_, f_, a_, b_;
+  std::vector<double> feedback_bound_;  // per task ρ_i; +inf: the paper's law
+  // m-vectors, read and written by blocks: w, ẇ, x̃̇ = J q̇ − ẋ_d, v̇_r, f, scratch,
+  // and k = K′Π x̃ with its derivative where a feedback bound is set
+  Eigen::VectorXd w_, wdot_, xtilde_dot_, vr_dot_, f_, a_, b_, k_, k_dot_;
   static constexpr int kPassVectors = 7;  // u, u2, y, p, p_dot and two scratch (Pass)
   Eigen::MatrixXd nv_;                    // n × kPassVectors
 };

@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hitrack/study/scenario_overrides.hpp"
 #include "hitrack/study/trial.hpp"
 
 namespace hitrack {
@@ -54,6 +55,11 @@ struct StudyGroup {
   /// Relative to the data folder, e.g. "scenarios/fig4d.yaml".
   std::string scenario;
   std::vector<TrialSpec> specs;
+  /// Settings of the scenario replaced for the whole group (a variant of the
+  /// scenario, e.g. a bounded feedback velocity); empty for the file as it is.
+  ScenarioOverrides overrides{};
+  /// q_d(0), around which basin starts are drawn (empty for other studies).
+  Eigen::VectorXd reference_q{};
 };
 
 /// The studies' groups and their trials.

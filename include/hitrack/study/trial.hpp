@@ -106,8 +106,7 @@ TrialResult run_trial(const Scenario& base, const TrialSpec& spec, const TrialCr
 ///                   where the file is written).
 /// @throws std::invalid_argument if the text is not a YAML map.
 /// @setup
-std::string trial_yaml(const std::string& base_yaml, const TrialSpec& spec,
-                       const std::string& name, const std::string& comment,
-                       const std::string& urdf = "");
+std::string trial_yaml(const std::string& base_yaml, const TrialSpec& spec, const std::string& name,
+                       const std::string& comment, const std::string& urdf = "");
 
 }  // namespace hitrack
