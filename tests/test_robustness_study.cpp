@@ -7,11 +7,17 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "hitrack/study/error_channels.hpp"
 #include "hitrack/study/robustness_study.hpp"
+#include "hitrack/study/scenario_overrides.hpp"
 #include "hitrack/study/start_sampler.hpp"
 #include "hitrack/study/trial_pool.hpp"
 #include "robot_test_support.hpp"
@@ -212,6 +218,8 @@ TEST(RobustnessSummary, CountsPerCellAndStops) {
   const auto& b = s["cells"][1];
   EXPECT_EQ(b["converged"], 1);
   EXPECT_EQ(b["stops"]["not_converged"], 1);
+  EXPECT_EQ(b["only_posture_off"], 1) << "one channel: the posture is all there is";
+  EXPECT_EQ(a["only_posture_off"], 0) << "a stop is not a posture winding";
   const std::string md = robustness_markdown({{"groups", {s}}});
   EXPECT_NE(md.find("| a | 3 | 2 (66.7 %) |"), std::string::npos) << md;
   EXPECT_NE(md.find("torque_bound 1"), std::string::npos) << md;
@@ -224,6 +232,92 @@ TEST(RobustnessGroups, UnknownStudyIsRejectedByName) {
   o.studies = {"basin", "earthquake"};
   test::expect_message<std::invalid_argument>([&] { robustness_groups(HITRACK_SOURCE_DIR, o); },
                                               {"unknown study 'earthquake'", "pushes"});
+}
+
+TEST(ScenarioOverrides, SetKeysByPathAndNameBadPaths) {
+  const std::string text = "a: {b: 1}\nlist:\n  - {x: 1}\n  - {x: 2}\nscalar: 3\n";
+  const std::string out = apply_overrides(
+      text, {{"a.b", "5"}, {"list[1].x", "[1, 2]"}, {"a.new.deep", "yes"}, {"list[0]", "{y: 0}"}});
+  EXPECT_NE(out.find("b: 5"), std::string::npos) << out;
+  EXPECT_NE(out.find("deep: yes"), std::string::npos) << out;
+  EXPECT_NE(out.find("y: 0"), std::string::npos) << out;
+  EXPECT_EQ(out.find("x: 1"), std::string::npos) << "list[0] replaced whole: " << out;
+  EXPECT_EQ(apply_overrides(text, {}), text);
+  test::expect_message<std::invalid_argument>(
+      [&] {
+        apply_overrides(text, {{"list[5].x", "1"}});
+      },
+      {"list[5].x", "no list element [5]"});
+  test::expect_message<std::invalid_argument>(
+      [&] {
+        apply_overrides(text, {{"scalar.x", "1"}});
+      },
+      {"scalar.x", "under a scalar"});
+  test::expect_message<std::invalid_argument>(
+      [&] {
+        apply_overrides(text, {{"a..b", "1"}});
+      },
+      {"malformed key path 'a..b'"});
+  test::expect_message<std::invalid_argument>(
+      [&] {
+        apply_overrides(text, {{"list[x]", "1"}});
+      },
+      {"malformed"});
+}
+
+// A group variant through overrides: fig4d with the feedback bounded, loaded
+// as the study loads it, has the bound in its gains.
+TEST(ScenarioOverrides, LoadWithOverridesSetsTheGainBound) {
+  const Scenario s = load_with_overrides(scenario_path("fig4d"),
+                                         {{"stack[0].gains.max_feedback_velocity", "1.0"}});
+  EXPECT_EQ(s.stack[0].gains.max_feedback_velocity, 1.0);
+  EXPECT_TRUE(std::isinf(s.stack[1].gains.max_feedback_velocity));
+  EXPECT_EQ(s.stack[0].gains.stiffness(0, 0), 100.0) << "the rest of the file is kept";
+}
+
+// `hitrack robustness` end to end at a small size: the files, and figures
+// that come from the runs (the push moves the tool, the delay costs accuracy).
+TEST(RobustnessCommand, WritesTheReportTablesAndFailureFiles) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("hitrack_robustness_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  const std::string command = std::string(HITRACK_CLI) +
+                              " robustness --only pushes,delay_noise --noise-seeds 1 --no-plots"
+                              " --out " +
+                              (dir / "out").string() + " > " + (dir.string() + ".log") + " 2>&1";
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
+      << test::read_file(dir.string() + ".log");
+  for (const char* f : {"summary.json", "report.md", "pushes_fig6.csv", "delay_noise_fig6.csv",
+                        "delay_noise_fig4d.csv"})
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir / "out" / f)) << f;
+  const nlohmann::json summary =
+      nlohmann::json::parse(test::read_file((dir / "out" / "summary.json").string()));
+  EXPECT_EQ(summary["command"], "hitrack robustness --only pushes,delay_noise --noise-seeds 1");
+  EXPECT_NE(summary["commit"], "");
+  ASSERT_EQ(summary["groups"].size(), 3u);
+  const auto& pushes = summary["groups"][2];
+  ASSERT_EQ(pushes["id"], "pushes_fig6");
+  ASSERT_EQ(pushes["cells"].size(), 4u);
+  const double quiet = pushes["cells"][0]["channels"]["e_p"]["push_peak"].is_null()
+                           ? 0.0
+                           : pushes["cells"][0]["channels"]["e_p"]["push_peak"].get<double>();
+  EXPECT_EQ(quiet, 0.0) << "no push, no push figures";
+  for (int c = 1; c < 4; ++c) {
+    const double peak = pushes["cells"][c]["channels"]["e_p"]["push_peak"].get<double>();
+    EXPECT_GT(peak, 1e-3) << pushes["cells"][c]["cell"];  // 20 N moves the tool by millimetres
+    EXPECT_LT(peak, 0.1) << pushes["cells"][c]["cell"];
+  }
+  const auto& delay = summary["groups"][0];
+  ASSERT_EQ(delay["id"], "delay_noise_fig6");
+  const double none = delay["cells"][0]["channels"]["e_p"]["max_after_settle"]["max"];
+  const double two = delay["cells"][2]["channels"]["e_p"]["max_after_settle"]["max"];
+  EXPECT_GT(two, none) << "two periods of delay cost accuracy";
+  const std::string report = test::read_file((dir / "out" / "report.md").string());
+  EXPECT_NE(report.find("### pushes_fig6"), std::string::npos);
+  EXPECT_NE(report.find("20 N along +z"), std::string::npos);
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove(dir.string() + ".log");
 }
 
 }  // namespace

@@ -605,6 +605,7 @@ class Task:
 class TaskGains:
     damping: NDArray[numpy.float64]
     damping_factor: float
+    max_feedback_velocity: float
     stiffness: NDArray[numpy.float64]
     def __init__(self, stiffness: ArrayLike, damping: Optional[ArrayLike] = ..., damping_factor: float = ...) -> None: ...
     @staticmethod

@@ -342,13 +342,23 @@ json summarise_group(const StudyGroup& group, const std::vector<TrialResult>& re
       break;
     }
   g["channels"] = channels;
+  // the lowest-priority joint task: e_q where the chart-free channels decide,
+  // the last task otherwise; its chart is R^n, so a run can end with the tool
+  // on its path and the posture off by another IK branch or a 2π winding
+  const auto e_q = std::find(channels.begin(), channels.end(), "e_q");
+  const bool chart_free = std::find(channels.begin(), channels.end(), "e_O") != channels.end();
+  const std::size_t posture = e_q != channels.end()
+                                  ? static_cast<std::size_t>(e_q - channels.begin())
+                                  : channels.size() - 1;
+  const std::size_t deciding_end =
+      chart_free ? (e_q != channels.end() ? posture + 1 : 2) : channels.size();
   json list = json::array();
   for (const std::string& name : order) {
     const auto& trials = cells[name];
     json c;
     c["cell"] = name;
     c["parameters"] = trials.front()->spec.parameters;
-    int converged = 0, errors = 0;
+    int converged = 0, errors = 0, posture_only = 0;
     std::vector<double> t_conv, tau, saturated, last_saturated;
     std::map<std::string, int> stops;
     for (const TrialResult* r : trials) {
@@ -361,10 +371,15 @@ json summarise_group(const StudyGroup& group, const std::vector<TrialResult>& re
         t_conv.push_back(r->time_to_converge);
       }
       tau.push_back(r->simulation.max_abs_tau);
-      if (!r->simulation.completed)
+      if (!r->simulation.completed) {
         ++stops[r->simulation.stop_reason];
-      else if (!r->converged)
+      } else if (!r->converged) {
         ++stops["not_converged"];
+        bool others_below = !channels.empty() && r->figures.size() == channels.size();
+        for (std::size_t k = 0; others_below && k < deciding_end; ++k)
+          if (k != posture) others_below = r->figures[k].final < 1e-3;
+        posture_only += others_below;
+      }
       saturated.push_back(static_cast<double>(r->simulation.saturated_steps) * r->dt);
       if (r->simulation.saturated_steps > 0)
         last_saturated.push_back(r->simulation.last_saturated_time);
@@ -372,6 +387,7 @@ json summarise_group(const StudyGroup& group, const std::vector<TrialResult>& re
     c["trials"] = trials.size();
     c["converged"] = converged;
     c["errors"] = errors;
+    c["only_posture_off"] = posture_only;
     c["fraction"] = trials.empty() ? 0.0 : static_cast<double>(converged) / trials.size();
     c["time_to_converge"] = {{"median", number_json(median(t_conv))},
                              {"max", number_json(largest(t_conv))}};
@@ -503,12 +519,14 @@ std::string robustness_markdown(const json& summary) {
     const bool antipode = study == "basin" && g.at("cells").size() > 0 &&
                           g.at("cells")[0].contains("e_p_at_settle_above_0.15");
     if (antipode) o << " e_p(3 s) > 0.15 m |";
+    if (study == "basin") o << " completed with only the posture off |";
     o << " stops |\n|---|---|---|---|---|";
     for (std::size_t k = 0; k < shown.size(); ++k) o << "---|";
     if (study == "pushes")
       for (std::size_t k = 0; k < shown.size(); ++k) o << "---|";
     if (study == "torque_limits") o << "---|---|";
     if (antipode) o << "---|";
+    if (study == "basin") o << "---|";
     o << "---|\n";
     for (const json& c : g.at("cells")) {
       const int trials = c.at("trials"), converged = c.at("converged");
@@ -533,6 +551,7 @@ std::string robustness_markdown(const json& summary) {
           << cell_number(c["saturated_seconds"]["max"]) << " | "
           << cell_number(c["last_saturation"]["max"]) << " |";
       if (antipode) o << " " << c.at("e_p_at_settle_above_0.15").get<int>() << " |";
+      if (study == "basin") o << " " << c.at("only_posture_off").get<int>() << " |";
       std::string stops;
       for (const auto& [reason, count] : c.at("stops").items())
         stops += (stops.empty() ? "" : ", ") + reason + " " + std::to_string(count.get<int>());
