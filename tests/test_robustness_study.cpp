@@ -118,7 +118,8 @@ TEST(RobustnessBasin, Fig6From20StartsWithinATenthOfARadianConverge) {
 
 // fig4d on MuJoCo with every link's mass and inertia off by up to 20 % and its
 // centre of mass by up to 1 cm: the errors after 3 s grow, but stay within 5
-// times those of the nominal plant (measured: 2.4–3.7 times for three seeds).
+// times those of the nominal plant (the full study: 1.9 times in the median,
+// 4.3 times at worst, over 20 seeds).
 TEST(RobustnessMismatch, Fig4dAt20PercentStaysWithinFiveTimesTheNominalErrors) {
   TrialSpec nominal;
   nominal.study = "mismatch";
