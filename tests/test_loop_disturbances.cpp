@@ -331,7 +331,9 @@ TEST(ScenarioDisturbances, BadKeysAreNamedWithTheirPath) {
     expect_message<ScenarioError>([&] { parse_scenario(text); }, parts);
   };
   fails(planar_scenario("  disturbances: {actuation_delay: -1}\n"),
-        {"simulation.disturbances.actuation_delay", ">= 0"});
+        {"simulation.disturbances.actuation_delay", "0 to 1000"});
+  fails(planar_scenario("  disturbances: {actuation_delay: 2000000000}\n"),
+        {"simulation.disturbances.actuation_delay", "0 to 1000"});
   fails(planar_scenario("  disturbances: {torque_limits: [1, 0]}\n"),
         {"simulation.disturbances.torque_limits[1]", "> 0"});
   fails(planar_scenario("  disturbances: {torque_limits: max}\n"),

@@ -657,8 +657,9 @@ void read_disturbances(const YamlValue& v, Scenario& s) {
   LoopDisturbances& d = s.simulation.disturbances;
   if (auto a = v.find("actuation_delay")) {
     d.actuation_delay = a->integer();
-    if (d.actuation_delay < 0)
-      a->fail("expected a delay >= 0 in control periods, got " + a->describe());
+    if (d.actuation_delay < 0 || d.actuation_delay > kMaxActuationDelay)
+      a->fail("expected a delay of 0 to " + std::to_string(kMaxActuationDelay) +
+              " control periods, got " + a->describe());
   }
   if (auto m = v.find("measurement_noise")) {
     m->require_map("measurement noise (a map with q, qd: standard deviations, and seed)");

@@ -14,11 +14,12 @@ namespace {
 // them: checked and sized once, then allocation-free per step.
 class DisturbedLoop {
  public:
-  DisturbedLoop(const LoopDisturbances& d, Plant& plant)
-      : d_(d), rng_(d.noise_seed), history_(plant.dof(), d.actuation_delay + 1) {
+  DisturbedLoop(const LoopDisturbances& d, Plant& plant) : d_(d), rng_(d.noise_seed) {
     const int n = plant.dof();
-    if (d.actuation_delay < 0)
-      throw std::invalid_argument("simulate: the actuation delay must be >= 0 control periods");
+    if (d.actuation_delay < 0 || d.actuation_delay > kMaxActuationDelay)
+      throw std::invalid_argument("simulate: the actuation delay must be 0 to " +
+                                  std::to_string(kMaxActuationDelay) + " control periods");
+    history_.setZero(n, d.actuation_delay + 1);
     if (!(d.q_noise >= 0.0) || !(d.qd_noise >= 0.0) || !std::isfinite(d.q_noise) ||
         !std::isfinite(d.qd_noise))
       throw std::invalid_argument("simulate: noise standard deviations must be finite and >= 0");

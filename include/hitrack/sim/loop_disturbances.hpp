@@ -34,9 +34,13 @@ struct ExternalPush {
   bool active_at(double t) const { return t >= start && t < start + duration; }
 };
 
+/// The longest actuation delay simulate() accepts, in control periods (its
+/// buffer holds d + 1 commands; real delays are a few periods).
+inline constexpr int kMaxActuationDelay = 1000;
+
 /// The disturbances of the loop (see the header comment); default: none.
 struct LoopDisturbances {
-  /// d ≥ 0 control periods between computing τ and applying it.
+  /// 0 ≤ d ≤ kMaxActuationDelay control periods between computing τ and applying it.
   int actuation_delay = 0;
   /// Standard deviations of the measurement noise on q (rad) and q̇ (rad/s).
   double q_noise = 0.0;
