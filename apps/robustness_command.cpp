@@ -23,7 +23,6 @@
 #include <thread>
 
 #include "commands.hpp"
-#include "hitrack/common/text_file.hpp"
 #include "hitrack/study/robustness_study.hpp"
 #include "hitrack/study/trial_pool.hpp"
 #include "hitrack/tools/plot_runner.hpp"
@@ -124,13 +123,7 @@ RobustnessOptions options_of(const RobustnessArguments& a) {
 int keep_failures(const StudyGroup& g, const std::vector<TrialResult>& results,
                   const fs::path& data, const fs::path& folder, int keep) {
   if (keep <= 0) return 0;
-  std::string base;
-  try {
-    base =
-        apply_overrides(read_text_file((data / g.scenario).string(), "the scenario"), g.overrides);
-  } catch (const TextFileError&) {
-    return 0;
-  }
+  const std::string base = scenario_text((data / g.scenario).string(), g.overrides);
   const Scenario scenario = load_scenario((data / g.scenario).string());
   std::map<std::string, int> kept;
   int written = 0;
@@ -256,8 +249,10 @@ void register_robustness_command(CLI::App& app, int& exit_code) {
          "--only", args->only,
          "Studies to run: basin, mismatch, delay_noise, torque_limits, pushes (default all)")
       ->delimiter(',');
-  cmd->add_flag("--quick", args->quick, "Small sizes (a smoke test, minutes), not the full study");
-  cmd->add_option("--fig4d-starts", args->fig4d_starts, "Basin starts per fig4d cell (Euler 1 ms)")
+  cmd->add_flag("--quick", args->quick,
+                "Small sizes (a smoke test, under a minute), not the full study");
+  cmd->add_option("--fig4d-starts", args->fig4d_starts,
+                  "Basin starts per fig4d cell (Euler 1 ms, and the bounded-feedback table)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--fig4d-rk4-starts", args->fig4d_rk4_starts,
                   "Basin starts per fig4d cell (RK4 0.1 ms)")

@@ -182,7 +182,12 @@ TEST(Allocation, StacksOfEverySizeClassAllocateNothing) {
     Hierarchy h(n, layout, 0.05);
     TrackingLaw decoupled(n, layout, gains, ControlLaw::Decoupled),
         feedforward(n, layout, gains, ControlLaw::Feedforward);
-    Eigen::VectorXd v(m), v_r(m), s(m), tau(n);
+    // the bounded feedback (TaskGains::max_feedback_velocity) at a bound that
+    // every task's K′Πx̃ (about 100 · 0.05 · √m_i) exceeds
+    std::vector<LawGains> bounded_gains = gains;
+    for (LawGains& b : bounded_gains) b.max_feedback_velocity = 0.5;
+    TrackingLaw bounded(n, layout, bounded_gains, ControlLaw::Decoupled);
+    Eigen::VectorXd v(m), v_r(m), s(m), tau(n), v_r_bounded(m);
     LawInputs in;
     in.M = &M;
     in.C = &C;
@@ -197,11 +202,13 @@ TEST(Allocation, StacksOfEverySizeClassAllocateNothing) {
       Counting counting;
       for (int k = 0; k < 3; ++k) {
         ASSERT_TRUE(h.compute(M, Mdot, J, Jdot));
+        bounded.evaluate(h.result(), in, {&v, &v_r_bounded, &s, &tau});
         decoupled.evaluate(h.result(), in, {&v, &v_r, &s, &tau});
         feedforward.evaluate(h.result(), in, {&v, &v_r, &s, &tau});
       }
     }
     EXPECT_EQ(g_allocations, 0) << "n = " << n;
+    EXPECT_GT((v_r - v_r_bounded).cwiseAbs().maxCoeff(), 1e-3) << "the bound was active";
     EXPECT_TRUE(tau.allFinite());
     EXPECT_EQ(h.factored_tasks(), 1) << "the joint task takes the factor path";
     EXPECT_EQ(h.compiled_dof(), n <= 7 ? n : -1) << "n = 6, 7 run the kernels compiled for them";

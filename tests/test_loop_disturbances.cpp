@@ -133,8 +133,12 @@ TEST(LoopDisturbances, TheDriveClipsAtTheLimitsAndCountsTheSteps) {
   EXPECT_GT(clipped, 0);
   EXPECT_EQ(r.result.saturated_steps, clipped);
   EXPECT_NEAR(r.result.last_saturated_time, last, 1e-12);
-  EXPECT_EQ(r.result.max_abs_tau, std::max(largest, r.result.max_abs_tau))
+  double commanded_max = 0;
+  for (const auto& t : r.commanded)
+    commanded_max = std::max(commanded_max, t.cwiseAbs().maxCoeff());
+  EXPECT_EQ(r.result.max_abs_tau, commanded_max)
       << "max |τ| is the commanded one, before the drive";
+  EXPECT_GT(r.result.max_abs_tau, 0.5 * largest);
 }
 
 TEST(LoopDisturbances, NoiseReachesTheControllerOnlyAndFollowsItsSeed) {

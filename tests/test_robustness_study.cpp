@@ -196,6 +196,7 @@ TEST(RobustnessSummary, CountsPerCellAndStops) {
   for (int i = 0; i < 5; ++i) {
     results[i].spec.cell = i < 3 ? "a" : "b";
     results[i].channels = {"e"};
+    results[i].deciding = {true};
     results[i].figures.resize(1);
     results[i].figures[0].max_after_settle = 1e-4 * (i + 1);
     results[i].dt = 1e-3;

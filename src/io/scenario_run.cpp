@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "hitrack/control/hierarchy.hpp"
 #include "hitrack/math/orientation_error.hpp"
@@ -134,19 +135,26 @@ void RunMetricsTracker::observe(double t, const Eigen::VectorXd& q,
     }
   }
   if (!metrics_.enabled) return;
-  // e_O, e_p against the frame path; the controller's model was updated at q
-  const MetricsSpec& spec = scenario_.metrics;
+  // the controller's model was updated at q
+  const Eigen::Vector3d e = chart_free_errors(scenario_.metrics, model, t, q, controller, desired_);
+  sample(metrics_.e_O, t, e(0));
+  sample(metrics_.e_p, t, e(1));
+  if (!std::isnan(e(2))) sample(metrics_.e_q, t, e(2));
+}
+
+Eigen::Vector3d chart_free_errors(const MetricsSpec& spec, const RobotModel& model, double t,
+                                  const Eigen::VectorXd& q, const TrackingController& controller,
+                                  FrameSample& desired) {
   const FrameKinematics& frame = model.frame(spec.frame_index);
-  spec.path->evaluate(t, desired_);
-  sample(metrics_.e_O, t, orientation_error(frame.pose.linear(), desired_.rotation).norm());
-  sample(metrics_.e_p, t, (frame.pose.translation() - desired_.position).norm());
-  if (spec.posture_task >= 0) {
-    const StackLayout& layout = controller.layout();
-    const ControllerDiagnostics& d = controller.diagnostics();
-    if (d.x_desired.size() == layout.total)
-      sample(metrics_.e_q, t,
-             (q - d.x_desired.segment(layout.offsets[spec.posture_task], model.dof())).norm());
-  }
+  spec.path->evaluate(t, desired);
+  Eigen::Vector3d e(orientation_error(frame.pose.linear(), desired.rotation).norm(),
+                    (frame.pose.translation() - desired.position).norm(),
+                    std::numeric_limits<double>::quiet_NaN());
+  const StackLayout& layout = controller.layout();
+  const ControllerDiagnostics& d = controller.diagnostics();
+  if (spec.posture_task >= 0 && d.x_desired.size() == layout.total)
+    e(2) = (q - d.x_desired.segment(layout.offsets[spec.posture_task], model.dof())).norm();
+  return e;
 }
 
 RunOutcome run_scenario(const Scenario& scenario, const RunOptions& options) {

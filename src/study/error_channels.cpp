@@ -1,6 +1,6 @@
 #include "hitrack/study/error_channels.hpp"
 
-#include "hitrack/math/orientation_error.hpp"
+#include "hitrack/io/scenario_run.hpp"
 
 namespace hitrack {
 
@@ -35,14 +35,11 @@ void ErrorChannels::evaluate(double t, const Eigen::VectorXd& q, const Eigen::Ve
   const RobotModel& model = model_ ? *model_ : controller.model();
   int c = 0;
   if (scenario_.metrics.enabled) {
-    const MetricsSpec& spec = scenario_.metrics;
-    const FrameKinematics& frame = model.frame(spec.frame_index);
-    spec.path->evaluate(t, desired_);
-    values_(c++) = orientation_error(frame.pose.linear(), desired_.rotation).norm();
-    values_(c++) = (frame.pose.translation() - desired_.position).norm();
-    if (spec.posture_task >= 0)
-      values_(c++) =
-          (q - d.x_desired.segment(layout.offsets[spec.posture_task], model.dof())).norm();
+    const Eigen::Vector3d e =
+        chart_free_errors(scenario_.metrics, model, t, q, controller, desired_);
+    values_(c++) = e(0);
+    values_(c++) = e(1);
+    if (scenario_.metrics.posture_task >= 0) values_(c++) = e(2);
   }
   for (std::size_t i = 0; i < controller.stack().size(); ++i, ++c) {
     const int offset = layout.offsets[i], dim = controller.stack()[i].task->dim();

@@ -336,22 +336,22 @@ json summarise_group(const StudyGroup& group, const std::vector<TrialResult>& re
     cells[r.spec.cell].push_back(&r);
   }
   std::vector<std::string> channels;
+  std::vector<bool> deciding;
   for (const TrialResult& r : results)
     if (!r.channels.empty()) {
       channels = r.channels;
+      deciding = r.deciding;
       break;
     }
   g["channels"] = channels;
+  g["deciding"] = deciding;
   // the lowest-priority joint task: e_q where the chart-free channels decide,
   // the last task otherwise; its chart is R^n, so a run can end with the tool
   // on its path and the posture off by another IK branch or a 2π winding
   const auto e_q = std::find(channels.begin(), channels.end(), "e_q");
-  const bool chart_free = std::find(channels.begin(), channels.end(), "e_O") != channels.end();
   const std::size_t posture = e_q != channels.end()
                                   ? static_cast<std::size_t>(e_q - channels.begin())
                                   : channels.size() - 1;
-  const std::size_t deciding_end =
-      chart_free ? (e_q != channels.end() ? posture + 1 : 2) : channels.size();
   json list = json::array();
   for (const std::string& name : order) {
     const auto& trials = cells[name];
@@ -376,8 +376,8 @@ json summarise_group(const StudyGroup& group, const std::vector<TrialResult>& re
       } else if (!r->converged) {
         ++stops["not_converged"];
         bool others_below = !channels.empty() && r->figures.size() == channels.size();
-        for (std::size_t k = 0; others_below && k < deciding_end; ++k)
-          if (k != posture) others_below = r->figures[k].final < 1e-3;
+        for (std::size_t k = 0; others_below && k < deciding.size(); ++k)
+          if (deciding[k] && k != posture) others_below = r->figures[k].final < 1e-3;
         posture_only += others_below;
       }
       saturated.push_back(static_cast<double>(r->simulation.saturated_steps) * r->dt);
@@ -503,13 +503,10 @@ std::string robustness_markdown(const json& summary) {
     o << "### " << g.at("id").get<std::string>() << "\n\n"
       << g.at("title").get<std::string>() << " (`" << g.at("scenario").get<std::string>()
       << "`).\n\n";
-    std::vector<std::string> deciding;
-    for (const json& c : g.at("channels")) deciding.push_back(c.get<std::string>());
-    // the chart-free channels when present, otherwise every task
+    // the deciding channels: the chart-free ones when present, otherwise every task
     std::vector<std::string> shown;
-    for (const std::string& c : deciding)
-      if (c == "e_O" || c == "e_p" || c == "e_q") shown.push_back(c);
-    if (shown.empty()) shown = deciding;
+    for (std::size_t k = 0; k < g.at("channels").size(); ++k)
+      if (g.at("deciding")[k].get<bool>()) shown.push_back(g.at("channels")[k]);
     o << "| cell | runs | converged | time to converge, median / max (s) | max \\|τ\\| median / "
          "max (N m) |";
     for (const std::string& c : shown) o << " max " << c << " after 3 s, median / max |";

@@ -21,6 +21,13 @@ std::mutex& build_mutex() {
   return m;
 }
 
+// A running maximum that starts at NaN (nothing seen) and takes a non-finite
+// value as +inf, so a run that blew up reads as the worst one.
+void raise_to(double& maximum, double value) {
+  if (std::isnan(value)) value = std::numeric_limits<double>::infinity();
+  if (!(maximum >= value)) maximum = value;
+}
+
 void require_size(const Eigen::VectorXd& v, int n, const char* what) {
   if (v.size() != n)
     throw std::invalid_argument(std::string("apply_trial: ") + what + " has " +
@@ -99,6 +106,7 @@ TrialResult run_trial(const Scenario& base, const TrialSpec& spec, const TrialCr
     }
     ErrorChannels channels(s, *controller, s.simulation.disturbances.noisy());
     out.channels = channels.names();
+    out.deciding = channels.deciding();
     const std::size_t count = out.channels.size();
     out.figures.assign(count, ChannelFigures{});
     const double dt = s.simulation.dt, duration = s.simulation.duration;
@@ -122,9 +130,8 @@ TrialResult run_trial(const Scenario& base, const TrialSpec& spec, const TrialCr
         const bool bad = !(v < criteria.tolerance);  // NaN counts as bad
         f.final = v;
         if (std::abs(t - criteria.settle_time) < 0.5 * dt) f.at_settle = v;
-        if (t >= criteria.settle_time - 0.5 * dt && !(f.max_after_settle >= v))
-          f.max_after_settle = std::isnan(v) ? std::numeric_limits<double>::infinity() : v;
-        if (t >= push_start - 0.5 * dt && !(f.push_peak >= v)) f.push_peak = v;
+        if (t >= criteria.settle_time - 0.5 * dt) raise_to(f.max_after_settle, v);
+        if (t >= push_start - 0.5 * dt) raise_to(f.push_peak, v);
         if (bad && t >= push_end - 0.5 * dt) last_bad_after_push[i] = t;
         if (bad && channels.deciding()[i]) {
           last_bad = t;

@@ -12,16 +12,20 @@
 
 namespace hitrack {
 
-Scenario load_with_overrides(const std::string& path, const ScenarioOverrides& overrides) {
-  if (overrides.empty()) return load_scenario(path);
+std::string scenario_text(const std::string& path, const ScenarioOverrides& overrides) {
   std::string text;
   try {
     text = read_text_file(path, "the scenario");
   } catch (const TextFileError& e) {
     throw ScenarioError(path, "", "cannot read the file: " + e.reason());
   }
+  return apply_overrides(text, overrides);
+}
+
+Scenario load_with_overrides(const std::string& path, const ScenarioOverrides& overrides) {
+  if (overrides.empty()) return load_scenario(path);
   const std::filesystem::path directory = std::filesystem::path(path).parent_path();
-  return parse_scenario(apply_overrides(text, overrides), path,
+  return parse_scenario(scenario_text(path, overrides), path,
                         directory.empty() ? "." : directory.string());
 }
 

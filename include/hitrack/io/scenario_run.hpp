@@ -86,6 +86,21 @@ struct RunMetrics {
   double min_margin_time = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// The chart-free errors of Fig. 7 at one instant (scenario `metrics`): e_O
+/// and e_p of the metrics frame against its path, e_q = ‖q − q_d‖ of the
+/// posture task (NaN without one, or before the controller's first step).
+/// @param spec        the scenario's metrics (enabled).
+/// @param model       a model of the scenario updated at q (the frame requested).
+/// @param t           time, s.
+/// @param q           the joint positions the errors are taken at, size n.
+/// @param controller  the controller, after its step at t (for q_d).
+/// @param desired     scratch for the path's sample (no allocation).
+/// @return (e_O, e_p, e_q).
+/// @realtime
+Eigen::Vector3d chart_free_errors(const MetricsSpec& spec, const RobotModel& model, double t,
+                                  const Eigen::VectorXd& q, const TrackingController& controller,
+                                  FrameSample& desired);
+
 /// Accumulates RunMetrics step by step (setup allocates; observe() does not).
 class RunMetricsTracker {
  public:

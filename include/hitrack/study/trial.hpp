@@ -76,6 +76,8 @@ struct TrialResult {
   /// +inf when the deciding channels did not settle below the tolerance.
   double time_to_converge = std::numeric_limits<double>::infinity();
   std::vector<std::string> channels;
+  /// Per channel, whether it decides convergence (ErrorChannels::deciding()).
+  std::vector<bool> deciding;
   std::vector<ChannelFigures> figures;  // per channel
   /// Any exception text (the trial could not be built); empty otherwise.
   std::string error;

@@ -14,6 +14,14 @@
 
 namespace hitrack {
 
+/// The scenario file's text with `overrides` applied (apply_overrides).
+/// @param path       the scenario file.
+/// @param overrides  settings replaced (may be empty: the text as it is).
+/// @throws ScenarioError for an unreadable file; std::invalid_argument for an
+///         override that does not fit the file.
+/// @setup
+std::string scenario_text(const std::string& path, const ScenarioOverrides& overrides);
+
 /// The scenario file with `overrides` applied (apply_overrides), loaded.
 /// @param path       the scenario file.
 /// @param overrides  settings replaced before loading (may be empty).
