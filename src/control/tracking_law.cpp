@@ -113,15 +113,16 @@ void TrackingLaw::task_terms(Pass<N>& L, int i, const LawInputs& in, const LawOu
   // σ (E − k̂ k̂ᵀ) k̇ (k̂ = k/‖k‖, k̇ = K′_i d(Π_i x̃_i)/dt). Without a bound the
   // expressions are the paper's, unchanged.
   const double bound = feedback_bound_[i];
+  const bool bounded = bound < std::numeric_limits<double>::infinity();
   double scale = 1.0;
   auto k = seg(k_), k_dot = seg(k_dot_);
-  if (bound < std::numeric_limits<double>::infinity()) {
+  if (bounded) {  // k once, used as it is or scaled
     k.noalias() = Kp * a;
     const double norm = k.norm();
     if (norm > bound) scale = bound / norm;
   }
   b = w;
-  if (scale < 1.0)
+  if (bounded)
     b -= scale * k;
   else
     b.noalias() -= Kp * a;
