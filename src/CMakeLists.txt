@@ -33,6 +33,7 @@ set(HITRACK_CORE_SOURCES
   model/native_model.cpp
   model/planar_arm.cpp
   model/robot_model.cpp
+  tasks/bound_task.cpp
   tasks/circle_tasks.cpp
   tasks/euler_task.cpp
   tasks/gate_rules.cpp
@@ -51,6 +52,7 @@ set(HITRACK_CORE_SOURCES
   control/hierarchy_kernel_dynamic.cpp
   control/hierarchy_kernel_fixed.cpp
   control/stack_decomposition.cpp
+  control/torque_limiter.cpp
   control/tracking_controller.cpp
   control/tracking_law.cpp
   baselines/inverse_extended_jacobian.cpp)

@@ -7,6 +7,7 @@
 #include "hitrack/common/enum_names.hpp"
 #include "hitrack/control/controller.hpp"
 #include "hitrack/control/hierarchy.hpp"
+#include "hitrack/tasks/bound_task.hpp"
 
 namespace hitrack {
 
@@ -21,6 +22,17 @@ constexpr EnumName<StepStatus> kStepStatusNames[] = {
 }  // namespace
 
 const char* to_string(StepStatus status) { return enum_name(status, kStepStatusNames); }
+
+namespace {
+constexpr EnumName<UpdateStatus> kUpdateStatusNames[] = {
+    {UpdateStatus::ok, "ok"},
+    {UpdateStatus::invalid_level, "invalid_level"},
+    {UpdateStatus::wrong_size, "wrong_size"},
+    {UpdateStatus::not_positive_definite, "not_positive_definite"},
+    {UpdateStatus::invalid_value, "invalid_value"}};
+}  // namespace
+
+const char* to_string(UpdateStatus status) { return enum_name(status, kUpdateStatusNames); }
 
 TaskGains TaskGains::defaults(int dim) {
   TaskGains g;
@@ -77,8 +89,15 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
     if (e.task->dof() != n)
       throw std::invalid_argument(where + ": built for " + std::to_string(e.task->dof()) +
                                   " joints, the model has " + std::to_string(n));
-    if (!e.reference) throw std::invalid_argument(where + ": no reference");
-    if (e.reference->dim() != mi)
+    auto* bound = dynamic_cast<BoundTask*>(e.task.get());
+    bound_tasks_.push_back(bound);
+    if (bound) {
+      if (e.reference)
+        throw std::invalid_argument(where + ": a bound task carries its own reference; give none");
+      has_bounds_ = true;
+    } else if (!e.reference) {
+      throw std::invalid_argument(where + ": no reference");
+    } else if (e.reference->dim() != mi)
       throw std::invalid_argument(where + ": reference has dimension " +
                                   std::to_string(e.reference->dim()) + ", the task " +
                                   std::to_string(mi));
@@ -111,6 +130,14 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
                         " (Assumption 1): " + std::to_string(n - m) +
                         " DoF are left uncontrolled; consider a joint task x_r = q last");
 
+  levels_.assign(stack_.size(), LevelState{});
+  for (int i = 0; i < L.count(); ++i) gain_check_.emplace_back(L.dims[i]);
+  blend_offset_.setZero(m);
+  blend_rate_.setZero(m);
+  inertia_llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
+  qdd_free_.setZero(n);
+  torque_limiter_ = std::make_unique<TorqueLimiter>(Eigen::VectorXd::Constant(n, INFINITY),
+                                                    TorqueLimitMode::off, L);
   J_.setZero(m, n);
   Jdot_.setZero(m, n);
   nn_.setZero(n, n);
@@ -131,6 +158,7 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
                              &diag_.error, &diag_.v, &diag_.v_r, &diag_.s})
     v->setZero(m);
   diag_.tau.setZero(n);
+  diag_.tau_unlimited.setZero(n);
   diag_.ranks.assign(stack_.size(), 0);
   diag_.smallest_retained.assign(stack_.size(), 0.0);
   diag_.largest_discarded.assign(stack_.size(), 0.0);
@@ -160,13 +188,27 @@ StepStatus TrackingController::step(double t, const Eigen::Ref<const Eigen::Vect
     Task& task = *stack_[i].task;
     task.update(*model_, t);
     diag_.x.segment(o, mi) = task.value();
-    J_.middleRows(o, mi) = task.jacobian();
-    Jdot_.middleRows(o, mi) = task.jacobian_dot();
-    stack_[i].reference->evaluate(t, diag_.x_desired.segment(o, mi),
-                                  diag_.xd_desired.segment(o, mi),
-                                  diag_.xdd_desired.segment(o, mi));
-    task.difference(diag_.x.segment(o, mi), diag_.x_desired.segment(o, mi),
-                    diag_.error.segment(o, mi));
+    if (!levels_[i].enabled) {  // switched off: no degrees of freedom, no error
+      J_.middleRows(o, mi).setZero();
+      Jdot_.middleRows(o, mi).setZero();
+    } else {
+      J_.middleRows(o, mi) = task.jacobian();
+      Jdot_.middleRows(o, mi) = task.jacobian_dot();
+    }
+    if (bound_tasks_[i])
+      bound_tasks_[i]->hold_reference(t, diag_.x_desired.segment(o, mi),
+                                      diag_.xd_desired.segment(o, mi),
+                                      diag_.xdd_desired.segment(o, mi));
+    else
+      stack_[i].reference->evaluate(t, diag_.x_desired.segment(o, mi),
+                                    diag_.xd_desired.segment(o, mi),
+                                    diag_.xdd_desired.segment(o, mi));
+    if (levels_[i].start_pending || levels_[i].blending) apply_enable_blend(static_cast<int>(i), t);
+    if (levels_[i].enabled)
+      task.difference(diag_.x.segment(o, mi), diag_.x_desired.segment(o, mi),
+                      diag_.error.segment(o, mi));
+    else
+      diag_.error.segment(o, mi).setZero();
   }
   if (!diag_.x_desired.allFinite() || !diag_.xd_desired.allFinite() ||
       !diag_.xdd_desired.allFinite())
@@ -175,6 +217,9 @@ StepStatus TrackingController::step(double t, const Eigen::Ref<const Eigen::Vect
   // tasks → decomposition (Ṁ = C + Cᵀ)
   nn_ = model_->coriolis();
   nn_ += model_->coriolis().transpose();
+  diag_.bound_switches = 0;
+  diag_.free_motion_evaluated = false;
+  if (has_bounds_) evaluate_free_motion(t);
   const bool exists = decomposition_->compute(model_->inertia(), nn_, J_, Jdot_);
   const StackDecomposition& d = decomposition_->result();
   diag_.ranks = d.ranks;
@@ -183,10 +228,153 @@ StepStatus TrackingController::step(double t, const Eigen::Ref<const Eigen::Vect
   diag_.total_rank = d.total_rank;
   if (!exists) return finish(StepStatus::singular);
 
-  // decomposition → law
+  // decomposition → law → torque limits
   tracking_law_->evaluate(d, law_inputs_, law_outputs_);
   if (!diag_.tau.allFinite()) return finish(StepStatus::non_finite_output);
+  diag_.tau_unlimited = diag_.tau;
+  diag_.torque_limit =
+      torque_limiter_->apply(model_->gravity(), d.jbar, tracking_law_->task_forces(), diag_.tau);
   return finish(d.total_rank < n ? StepStatus::degraded : StepStatus::ok);
+}
+
+// The active-set rule of the bound tasks (bound_task.hpp) needs the motion the
+// stack would command without any bound row: the same decomposition and law
+// with those rows zero, q̈_free = M⁻¹(τ_free − C q̇ − g). Only while a row is
+// active or due to switch on; then the rows are rewritten for the real pass.
+void TrackingController::evaluate_free_motion(double t) {
+  bool needed = false;
+  for (std::size_t i = 0; i < stack_.size(); ++i)
+    needed =
+        needed || (bound_tasks_[i] && levels_[i].enabled && bound_tasks_[i]->needs_free_motion());
+  if (!needed) return;
+  const StackLayout& L = decomposition_->layout();
+  for (std::size_t i = 0; i < stack_.size(); ++i) {
+    if (!bound_tasks_[i]) continue;
+    J_.middleRows(L.offsets[i], L.dims[i]).setZero();
+    Jdot_.middleRows(L.offsets[i], L.dims[i]).setZero();
+  }
+  bool known = decomposition_->compute(model_->inertia(), nn_, J_, Jdot_);
+  if (known) {
+    tracking_law_->evaluate(decomposition_->result(), law_inputs_, law_outputs_);
+    inertia_llt_.compute(model_->inertia());
+    qdd_free_ = diag_.tau;
+    qdd_free_ -= model_->gravity();
+    qdd_free_.noalias() -= model_->coriolis() * model_->qd();
+    inertia_llt_.solveInPlace(qdd_free_);
+    known = inertia_llt_.info() == Eigen::Success && qdd_free_.allFinite();
+  }
+  diag_.free_motion_evaluated = true;
+  for (std::size_t i = 0; i < stack_.size(); ++i) {
+    BoundTask* b = bound_tasks_[i];
+    if (!b || !levels_[i].enabled) continue;
+    const int o = L.offsets[i], mi = L.dims[i];
+    diag_.bound_switches += b->update_active_set(t, known ? qdd_free_ : no_motion_);
+    J_.middleRows(o, mi) = b->jacobian();
+    Jdot_.middleRows(o, mi) = b->jacobian_dot();
+    b->hold_reference(t, diag_.x_desired.segment(o, mi), diag_.xd_desired.segment(o, mi),
+                      diag_.xdd_desired.segment(o, mi));
+    b->difference(diag_.x.segment(o, mi), diag_.x_desired.segment(o, mi),
+                  diag_.error.segment(o, mi));
+  }
+}
+
+// δ(t) = w(τ) (δ₀ + δ̇₀ (t − t_e)) added to the reference of a level switched
+// on (set_enabled()), with w = 1 − 10τ³ + 15τ⁴ − 6τ⁵: w(0) = 1, w′(0) = w″(0) = 0,
+// so δ(t_e) = δ₀, δ̇(t_e) = δ̇₀, and w(1) = w′(1) = w″(1) = 0.
+void TrackingController::apply_enable_blend(int i, double t) {
+  LevelState& level = levels_[i];
+  const StackLayout& L = decomposition_->layout();
+  const int o = L.offsets[i], mi = L.dims[i];
+  auto x = diag_.x.segment(o, mi), xd = diag_.x_desired.segment(o, mi);
+  auto xd_dot = diag_.xd_desired.segment(o, mi), xd_ddot = diag_.xdd_desired.segment(o, mi);
+  auto offset = blend_offset_.segment(o, mi), rate = blend_rate_.segment(o, mi);
+  if (level.start_pending) {
+    level.start_pending = false;
+    level.blending = true;
+    level.blend_start = t;
+    stack_[i].task->difference(x, xd, offset);
+    rate.noalias() = J_.middleRows(o, mi) * model_->qd();
+    rate -= xd_dot;
+  }
+  const double T = enable_blend_time_, tau = (t - level.blend_start) / T;
+  if (tau >= 1.0) {
+    level.blending = false;
+    return;
+  }
+  const double t2 = tau * tau, t3 = t2 * tau;
+  const double w = 1.0 - 10.0 * t3 + 15.0 * t3 * tau - 6.0 * t3 * t2;
+  const double w1 = (-30.0 * t2 + 60.0 * t3 - 30.0 * t3 * tau) / T;
+  const double w2 = (-60.0 * tau + 180.0 * t2 - 120.0 * t3) / (T * T);
+  const double elapsed = t - level.blend_start;
+  for (int a = 0; a < mi; ++a) {
+    const double u = offset(a) + rate(a) * elapsed;
+    xd(a) += w * u;
+    xd_dot(a) += w1 * u + w * rate(a);
+    xd_ddot(a) += w2 * u + 2.0 * w1 * rate(a);
+  }
+}
+
+namespace {
+// symmetric (to round-off) and positive definite, with a preallocated LLT
+bool spd_in_place(const Eigen::MatrixXd& A, Eigen::LLT<Eigen::MatrixXd>& llt) {
+  if (!A.allFinite()) return false;
+  const double scale = A.cwiseAbs().maxCoeff();
+  for (int r = 0; r < A.rows(); ++r)
+    for (int c = 0; c < r; ++c)
+      if (std::abs(A(r, c) - A(c, r)) > 1e-12 * scale) return false;
+  llt.compute(A);
+  return llt.info() == Eigen::Success;
+}
+}  // namespace
+
+UpdateStatus TrackingController::set_gains(int level, const TaskGains& gains) {
+  if (level < 0 || level >= static_cast<int>(stack_.size())) return UpdateStatus::invalid_level;
+  const int mi = decomposition_->layout().dims[level];
+  const bool from_lambda = gains.damping.size() == 0;
+  if (gains.stiffness.rows() != mi || gains.stiffness.cols() != mi ||
+      (!from_lambda && (gains.damping.rows() != mi || gains.damping.cols() != mi)))
+    return UpdateStatus::wrong_size;
+  Eigen::LLT<Eigen::MatrixXd>& llt = gain_check_[level];
+  if (!spd_in_place(gains.stiffness, llt) || (!from_lambda && !spd_in_place(gains.damping, llt)))
+    return UpdateStatus::not_positive_definite;
+  if (!(gains.max_feedback_velocity > 0.0) ||
+      (from_lambda && (!(gains.damping_factor > 0.0) || !std::isfinite(gains.damping_factor))))
+    return UpdateStatus::invalid_value;
+  tracking_law_->set_gains(level, gains.stiffness, gains.damping, gains.damping_factor,
+                           gains.max_feedback_velocity);
+  TaskGains& kept = stack_[level].gains;
+  kept.stiffness = gains.stiffness;
+  kept.damping = gains.damping;
+  kept.damping_factor = gains.damping_factor;
+  kept.max_feedback_velocity = gains.max_feedback_velocity;
+  return UpdateStatus::ok;
+}
+
+UpdateStatus TrackingController::set_enabled(int level, bool on) {
+  if (level < 0 || level >= static_cast<int>(stack_.size())) return UpdateStatus::invalid_level;
+  LevelState& s = levels_[level];
+  if (on && !s.enabled)
+    s.start_pending = !bound_tasks_[level];  // a bound task's reference is its own
+  if (!on) s.start_pending = s.blending = false;
+  s.enabled = on;
+  return UpdateStatus::ok;
+}
+
+bool TrackingController::enabled(int level) const {
+  return level >= 0 && level < static_cast<int>(levels_.size()) && levels_[level].enabled;
+}
+
+void TrackingController::configure(TorqueLimitMode mode, const Eigen::VectorXd& limits,
+                                   double enable_blend_time) {
+  const int n = model_->dof();
+  if (limits.size() != 0 && limits.size() != n)
+    throw std::invalid_argument("controller '" + name_ + "': " + std::to_string(limits.size()) +
+                                " torque limits for " + std::to_string(n) + " joints");
+  if (!(enable_blend_time > 0.0) || !std::isfinite(enable_blend_time))
+    throw std::invalid_argument("controller '" + name_ + "': enable_blend_time must be > 0");
+  torque_limiter_ = std::make_unique<TorqueLimiter>(
+      limits.size() == 0 ? model_->effort_limit() : limits, mode, decomposition_->layout());
+  enable_blend_time_ = enable_blend_time;
 }
 
 namespace {
@@ -195,12 +383,17 @@ namespace {
 template <class Decomposition>
 std::unique_ptr<TrackingController> make_tracker(const char* factory, const char* name,
                                                  std::shared_ptr<RobotModel> model,
-                                                 std::vector<StackEntry> stack, ControlLaw law,
-                                                 double parameter) {
+                                                 std::vector<StackEntry> stack,
+                                                 const ControllerSettings& settings,
+                                                 double ControllerSettings::*parameter) {
   if (!model) throw std::invalid_argument(std::string(factory) + ": no robot model");
-  auto dec = std::make_unique<Decomposition>(model->dof(), StackLayout(dims_of(stack)), parameter);
-  return std::make_unique<TrackingController>(name, std::move(model), std::move(stack),
-                                              std::move(dec), law);
+  auto dec = std::make_unique<Decomposition>(model->dof(), StackLayout(dims_of(stack)),
+                                             settings.*parameter);
+  auto controller = std::make_unique<TrackingController>(name, std::move(model), std::move(stack),
+                                                         std::move(dec), settings.law);
+  controller->configure(settings.torque_limit_mode, settings.torque_limits,
+                        settings.enable_blend_time);
+  return controller;
 }
 
 }  // namespace
@@ -209,15 +402,15 @@ std::unique_ptr<TrackingController> make_hierarchical_tracker(std::shared_ptr<Ro
                                                               std::vector<StackEntry> stack,
                                                               const ControllerSettings& settings) {
   return make_tracker<Hierarchy>("make_hierarchical_tracker", "hierarchical", std::move(model),
-                                 std::move(stack), settings.law, settings.svd_threshold);
+                                 std::move(stack), settings, &ControllerSettings::svd_threshold);
 }
 
 std::unique_ptr<TrackingController> make_inverse_tracker(std::shared_ptr<RobotModel> model,
                                                          std::vector<StackEntry> stack,
                                                          const ControllerSettings& settings) {
   return make_tracker<InverseExtendedJacobian>("make_inverse_tracker", "dietrich_ott",
-                                               std::move(model), std::move(stack), settings.law,
-                                               settings.singular_tolerance);
+                                               std::move(model), std::move(stack), settings,
+                                               &ControllerSettings::singular_tolerance);
 }
 
 std::unique_ptr<TrackingController> make_controller(const std::string& name,

@@ -31,6 +31,21 @@ TrackingLaw::TrackingLaw(int dof, StackLayout layout, const std::vector<LawGains
   nv_.setZero(n, kPassVectors);
 }
 
+void TrackingLaw::set_gains(int i, const Eigen::Ref<const Eigen::MatrixXd>& stiffness,
+                            const Eigen::Ref<const Eigen::MatrixXd>& damping, double damping_factor,
+                            double max_feedback_velocity) {
+  const int o = layout_.offsets[i], mi = layout_.dims[i];
+  Kp_.block(o, o, mi, mi) = stiffness;
+  feedback_bound_[i] = max_feedback_velocity;
+  if (damping.size() == 0) {
+    damping_factor_[i] = damping_factor;
+    Dp_fixed_.block(o, o, mi, mi).setZero();
+  } else {
+    damping_factor_[i] = 0.0;
+    Dp_fixed_.block(o, o, mi, mi) = damping;
+  }
+}
+
 // One evaluation of the law, with the joint count N fixed at compile time
 // where the hierarchy has a kernel for it (n = 6, 7: Eigen unrolls the n-long
 // inner loops): n-sized views of the inputs and of the law's buffers.

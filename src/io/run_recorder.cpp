@@ -259,7 +259,31 @@ std::string summary_json(const Scenario& scenario, const RunOutcome& outcome) {
   switches["gates"] = gates;
   switches["max_tau_jump_at_switch"] = number_or_null(m.max_tau_jump_at_switch);
   switches["max_tau_jump_elsewhere"] = number_or_null(m.max_tau_jump_elsewhere);
+  switches["max_tau_jump_at_bound_switch"] = number_or_null(m.max_tau_jump_at_bound_switch);
   j["switches"] = switches;
+  json bounds = json::object();
+  for (const BoundStatistics& b : m.bounds) {
+    json x;
+    x["activations"] = b.activations;
+    x["releases"] = b.releases;
+    x["active_time"] = b.active_time;
+    x["min_margin"] = number_or_null(b.min_margin);
+    x["min_margin_time"] = number_or_null(b.min_margin_time);
+    x["max_tau_jump"] = number_or_null(b.max_tau_jump);
+    x["max_tau_jump_time"] = number_or_null(b.max_tau_jump_time);
+    bounds[b.task] = x;
+  }
+  j["bounds"] = bounds;
+  json limits;
+  const TorqueLimitStatistics& tl = m.torque_limits;
+  limits["mode"] = to_string(scenario.controller_settings.torque_limit_mode);
+  limits["exceeded_steps"] = tl.exceeded_steps;
+  limits["scaled_steps"] = tl.scaled_steps;
+  limits["clipped_steps"] = tl.clipped_steps;
+  limits["max_excess"] = tl.max_excess;
+  limits["max_abs_tau"] = tl.max_abs_tau;
+  limits["highest_scaled_level"] = tl.lowest_scaled_level;
+  j["torque_limits"] = limits;
   json margin;
   margin["min"] = number_or_null(m.min_joint_limit_margin);
   margin["joint"] = m.min_margin_joint >= 0

@@ -17,6 +17,7 @@
 #include "hitrack/reference/task_mapped_reference.hpp"
 #include "hitrack/sim/model_plant.hpp"
 #include "hitrack/sim/mujoco_plant.hpp"
+#include "hitrack/tasks/bound_task.hpp"
 #include "hitrack/tasks/gated_task.hpp"
 #include "hitrack/tasks/joint_task.hpp"
 #include "task_registry.hpp"
@@ -493,8 +494,16 @@ void read_stack(const YamlValue& v, Scenario& s) {
     if (const auto* gated = dynamic_cast<const GatedTask*>(level.task.get()))
       reference_task = &gated->inner();
     std::string description;
-    level.reference =
-        read_reference(entry.get("reference"), *reference_task, s, shared, description);
+    if (dynamic_cast<const BoundTask*>(level.task.get())) {
+      // its reference is its own braking profile (bound_task.hpp)
+      if (auto r = entry.find("reference"))
+        r->fail("a bound task (type '" + level.task->type() +
+                "') carries its own reference; remove 'reference'");
+      description = "own (bound rows held at the stop point while active)";
+    } else {
+      level.reference =
+          read_reference(entry.get("reference"), *reference_task, s, shared, description);
+    }
     // A gate reading its own inner chart mapped from the same trajectory as the
     // task's reference evaluates the same function of t: one object serves both
     // (a TaskMappedReference repeats its result at the same t).
@@ -503,6 +512,7 @@ void read_stack(const YamlValue& v, Scenario& s) {
         same_mapped_source(entry.get("reference"), entry.get("signal_reference")))
       level.reference = gated->desired_signal_reference();
     level.gains = read_gains(entry.find("gains"), level.task->dim());
+    s.stack_enabled.push_back(entry.has("enabled") ? entry.get("enabled").boolean() : true);
     s.stack.push_back(std::move(level));
     s.reference_descriptions.push_back(description);
   }
@@ -551,7 +561,8 @@ void read_controller(const YamlValue& v, Scenario& s) {
     return;
   }
   v.require_map("a controller name or a map with name, law, svd_threshold");
-  v.allow_keys({"name", "law", "svd_threshold", "singular_tolerance"});
+  v.allow_keys(
+      {"name", "law", "svd_threshold", "singular_tolerance", "torque_limits", "enable_blend_time"});
   if (auto n = v.find("name")) read_name(*n);
   if (auto l = v.find("law")) {
     const std::string law = l->text();
@@ -569,6 +580,34 @@ void read_controller(const YamlValue& v, Scenario& s) {
   }
   if (auto t = v.find("singular_tolerance"))
     s.controller_settings.singular_tolerance = t->positive_number();
+  if (auto b = v.find("enable_blend_time"))
+    s.controller_settings.enable_blend_time = b->positive_number();
+  // torque_limits: {mode: off | clip | scale, limits: urdf | [τ_max per joint]}
+  if (auto tl = v.find("torque_limits")) {
+    tl->require_map("torque limits (a map with mode and limits)");
+    tl->allow_keys({"mode", "limits"});
+    const YamlValue mode = tl->get("mode");
+    try {
+      s.controller_settings.torque_limit_mode = torque_limit_mode_from_string(mode.text());
+    } catch (const std::invalid_argument& e) {
+      mode.fail(e.what());
+    }
+    if (auto l = tl->find("limits")) {
+      if (l->is_sequence()) {
+        l->require_sequence(s.dof(), "a list of " + std::to_string(s.dof()) +
+                                         " torque limits (one per joint, .inf for none)");
+        Eigen::VectorXd limits(s.dof());
+        for (int j = 0; j < s.dof(); ++j) {
+          limits(j) = l->element(j).number_or_infinity();
+          if (!(limits(j) > 0))
+            l->element(j).fail("expected a limit > 0, got " + l->element(j).describe());
+        }
+        s.controller_settings.torque_limits = limits;
+      } else if (l->text() != "urdf") {
+        l->fail("expected 'urdf' or a list of " + std::to_string(s.dof()) + " torque limits");
+      }
+    }
+  }
 }
 
 // ------------------------------------------------------------------ initial state
@@ -860,7 +899,11 @@ std::unique_ptr<TrackingController> make_controller(const Scenario& scenario,
   for (const StackEntry& e : scenario.stack)
     stack.push_back({std::shared_ptr<Task>(e.task->clone()), e.reference, e.gains});
   try {
-    return hitrack::make_controller(name, model, std::move(stack), scenario.controller_settings);
+    auto controller =
+        hitrack::make_controller(name, model, std::move(stack), scenario.controller_settings);
+    for (std::size_t i = 0; i < scenario.stack_enabled.size(); ++i)
+      if (!scenario.stack_enabled[i]) controller->set_enabled(static_cast<int>(i), false);
+    return controller;
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(scenario.source, "controller",
                         "cannot build controller '" + name + "': " + e.what());

@@ -7,6 +7,7 @@
 
 #include "hitrack/control/hierarchy.hpp"
 #include "hitrack/math/orientation_error.hpp"
+#include "hitrack/tasks/bound_task.hpp"
 #include "hitrack/tasks/gated_task.hpp"
 
 namespace hitrack {
@@ -78,6 +79,14 @@ RunMetricsTracker::RunMetricsTracker(const Scenario& scenario, const TrackingCon
       metrics_.gates.push_back(s);
       last_switches_.push_back(0);
     }
+  for (int i = 0; i < static_cast<int>(controller.stack().size()); ++i)
+    if (const auto* b = dynamic_cast<const BoundTask*>(controller.stack()[i].task.get())) {
+      bound_index_.push_back(i);
+      BoundStatistics s;
+      s.task = b->name();
+      metrics_.bounds.push_back(s);
+      last_bound_switches_.push_back(b->activations() + b->releases());
+    }
   tau_previous_.setZero(controller.model().dof());
 }
 
@@ -112,7 +121,52 @@ void RunMetricsTracker::observe(double t, const Eigen::VectorXd& q,
       }
     }
   }
-  if (has_previous_ && tau.size() == tau_previous_.size()) {
+  // bound rows switched at this step (activation or release)
+  bool bound_switched = false;
+  const bool stepped = has_previous_ && tau.size() == tau_previous_.size();
+  for (std::size_t k = 0; k < bound_index_.size(); ++k) {
+    const auto& b = static_cast<const BoundTask&>(*controller.stack()[bound_index_[k]].task);
+    BoundStatistics& s = metrics_.bounds[k];
+    const int count = b.activations() + b.releases();
+    s.activations = b.activations();
+    s.releases = b.releases();
+    if (b.active_count() > 0) s.active_time += dt_;
+    for (int a = 0; a < b.dim(); ++a) {
+      const double margin = b.margin()(a);
+      if (!(margin >= s.min_margin)) {
+        s.min_margin = std::isnan(margin) ? -std::numeric_limits<double>::infinity() : margin;
+        s.min_margin_time = t;
+      }
+    }
+    if (count != last_bound_switches_[k]) {
+      last_bound_switches_[k] = count;
+      bound_switched = true;
+      if (stepped) {
+        const double jump = (tau - tau_previous_).cwiseAbs().maxCoeff();
+        if (!(s.max_tau_jump >= jump)) {
+          s.max_tau_jump = jump;
+          s.max_tau_jump_time = t;
+        }
+        if (!(metrics_.max_tau_jump_at_bound_switch >= jump))
+          metrics_.max_tau_jump_at_bound_switch = jump;
+      }
+    }
+  }
+  // torque limits
+  const ControllerDiagnostics& d = controller.diagnostics();
+  TorqueLimitStatistics& tl = metrics_.torque_limits;
+  if (d.torque_limit.exceeded) {
+    ++tl.exceeded_steps;
+    tl.max_excess = std::max(tl.max_excess, d.torque_limit.excess);
+  }
+  if (d.torque_limit.first_scaled_level >= 0) {
+    ++tl.scaled_steps;
+    if (tl.lowest_scaled_level < 0 || d.torque_limit.first_scaled_level < tl.lowest_scaled_level)
+      tl.lowest_scaled_level = d.torque_limit.first_scaled_level;
+  }
+  if (d.torque_limit.clipped_joints > 0) ++tl.clipped_steps;
+  if (tau.size() > 0) tl.max_abs_tau = std::max(tl.max_abs_tau, tau.cwiseAbs().maxCoeff());
+  if (stepped && !bound_switched) {
     const double jump = (tau - tau_previous_).cwiseAbs().maxCoeff();
     if (switched) {
       if (!(metrics_.max_tau_jump_at_switch >= jump)) metrics_.max_tau_jump_at_switch = jump;

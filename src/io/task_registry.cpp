@@ -1,8 +1,10 @@
 #include "task_registry.hpp"
 
 #include <array>
+#include <cmath>
 #include <stdexcept>
 
+#include "hitrack/tasks/bound_task.hpp"
 #include "hitrack/tasks/circle_tasks.hpp"
 #include "hitrack/tasks/euler_task.hpp"
 #include "hitrack/tasks/gate_rules.hpp"
@@ -202,6 +204,90 @@ std::unique_ptr<Task> build_gated(const std::string& name, const YamlValue& para
   });
 }
 
+// The activation rule's parameters (BoundSettings), each optional.
+const std::vector<std::string> kBoundSettingKeys{"stop_margin",          "braking_acceleration",
+                                                 "release_acceleration", "release_velocity",
+                                                 "min_braking_time",     "max_braking_time"};
+
+BoundSettings read_bound_settings(const YamlValue& params) {
+  BoundSettings s;
+  const std::pair<const char*, double*> fields[] = {
+      {"stop_margin", &s.stop_margin},
+      {"braking_acceleration", &s.braking_acceleration},
+      {"release_acceleration", &s.release_acceleration},
+      {"release_velocity", &s.release_velocity},
+      {"min_braking_time", &s.min_braking_time},
+      {"max_braking_time", &s.max_braking_time}};
+  for (const auto& [key, field] : fields)
+    if (auto v = params.find(key)) *field = v->number();
+  return s;
+}
+
+// `lower` / `upper`: a list (.inf / -.inf: none), or `urdf` for the model's
+// joint limits at the given joints (joint_limits only, the default there).
+Eigen::VectorXd read_bounds(const YamlValue& params, const char* key, int rows,
+                            const std::vector<int>* joints, const Eigen::VectorXd& urdf) {
+  auto v = params.find(key);
+  if (!v) {
+    if (!joints)
+      params.fail(std::string("expected '") + key + "' (a list of " + std::to_string(rows) +
+                  " numbers, .inf for none)");
+    Eigen::VectorXd b(rows);
+    for (int a = 0; a < rows; ++a) b(a) = urdf((*joints)[a]);
+    return b;
+  }
+  if (joints && !v->is_sequence()) {
+    if (v->text() != "urdf")
+      v->fail("expected 'urdf' or a list of " + std::to_string(rows) + " numbers");
+    Eigen::VectorXd b(rows);
+    for (int a = 0; a < rows; ++a) b(a) = urdf((*joints)[a]);
+    return b;
+  }
+  v->require_sequence(rows, "a list of " + std::to_string(rows) + " bounds (.inf for none)");
+  Eigen::VectorXd b(rows);
+  for (int a = 0; a < rows; ++a) b(a) = v->element(a).number_or_infinity();
+  return b;
+}
+
+std::unique_ptr<Task> build_bounds(const std::string& name, const YamlValue& params,
+                                   RobotModel& model, const TaskBuildContext& context) {
+  std::unique_ptr<Task> inner = context.task(name + ".inner", params.get("inner"));
+  const int rows = inner->dim();
+  Eigen::VectorXd lower = read_bounds(params, "lower", rows, nullptr, model.position_lower());
+  Eigen::VectorXd upper = read_bounds(params, "upper", rows, nullptr, model.position_upper());
+  return reporting(params, [&] {
+    return std::make_unique<BoundTask>(name, std::move(inner), lower, upper,
+                                       read_bound_settings(params));
+  });
+}
+
+// joint_limits: bounds on q_j for the listed joints (default: every joint
+// with a finite limit), at the URDF limits unless `lower`/`upper` say otherwise.
+std::unique_ptr<Task> build_joint_limits(const std::string& name, const YamlValue& params,
+                                         RobotModel& model, const TaskBuildContext&) {
+  std::vector<int> joints;
+  if (auto j = params.find("joints")) {
+    joints = read_joint_list(*j, model);
+  } else {
+    for (int k = 0; k < model.dof(); ++k)
+      if (std::isfinite(model.position_lower()(k)) || std::isfinite(model.position_upper()(k)))
+        joints.push_back(k);
+    if (joints.empty()) params.fail("the model has no joint with a finite position limit");
+  }
+  const int rows = static_cast<int>(joints.size());
+  Eigen::VectorXd lower = read_bounds(params, "lower", rows, &joints, model.position_lower());
+  Eigen::VectorXd upper = read_bounds(params, "upper", rows, &joints, model.position_upper());
+  return reporting(params, [&] {
+    return std::make_unique<BoundTask>(name, std::make_unique<JointTask>(name, model, joints),
+                                       lower, upper, read_bound_settings(params));
+  });
+}
+
+std::vector<std::string> with_bound_settings(std::vector<std::string> keys) {
+  keys.insert(keys.end(), kBoundSettingKeys.begin(), kBoundSettingKeys.end());
+  return keys;
+}
+
 }  // namespace
 
 std::unique_ptr<Task> build_task(const std::string& name, const YamlValue& entry, RobotModel& model,
@@ -253,7 +339,7 @@ std::vector<int> read_joint_list(const YamlValue& list, const RobotModel& model)
 }
 
 const std::vector<std::string>& common_task_keys() {
-  static const std::vector<std::string> keys{"name", "type", "reference", "gains"};
+  static const std::vector<std::string> keys{"name", "type", "reference", "gains", "enabled"};
   return keys;
 }
 
@@ -280,6 +366,8 @@ const std::map<std::string, TaskType>& task_types() {
           return build_circle_coordinates(n, p, m, {0, 1});
         }}},
       {"gated", {{"inner", "rule", "source", "signal_task", "signal_reference"}, &build_gated}},
+      {"bounds", {with_bound_settings({"inner", "lower", "upper"}), &build_bounds}},
+      {"joint_limits", {with_bound_settings({"joints", "lower", "upper"}), &build_joint_limits}},
   };
   return types;
 }

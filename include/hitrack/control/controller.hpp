@@ -25,15 +25,19 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "hitrack/control/stack_decomposition.hpp"
+#include "hitrack/control/torque_limiter.hpp"
 #include "hitrack/control/tracking_law.hpp"
 #include "hitrack/model/robot_model.hpp"
 #include "hitrack/reference/reference.hpp"
 #include "hitrack/tasks/task.hpp"
 
 namespace hitrack {
+
+class BoundTask;
 
 enum class StepStatus {
   ok,                 // every step quantity finite, rank(J̄) = n
@@ -70,7 +74,8 @@ struct TaskGains {
   static TaskGains defaults(int dim);
 };
 
-/// One level of the stack: a task, its reference and its gains.
+/// One level of the stack: a task, its reference and its gains. A BoundTask
+/// carries its own reference (BoundTask::hold_reference()): its entry has none.
 struct StackEntry {
   std::shared_ptr<Task> task;
   std::shared_ptr<Reference> reference;
@@ -87,7 +92,28 @@ struct ControllerDiagnostics {
   std::vector<int> ranks;                                 // rank of each J̄_i
   std::vector<double> smallest_retained, largest_discarded;
   int total_rank = 0;
+  /// Bound rows switched on or off in this step (all BoundTasks of the stack).
+  int bound_switches = 0;
+  /// Whether this step also evaluated the stack without its bound rows (for
+  /// the active-set rule of BoundTask; twice the cost of a step).
+  bool free_motion_evaluated = false;
+  /// τ of the law before the torque limits, n.
+  Eigen::VectorXd tau_unlimited;
+  /// What the torque limits did in this step.
+  TorqueLimitReport torque_limit;
 };
+
+/// What a between-steps change of the controller did.
+enum class UpdateStatus {
+  ok,
+  invalid_level,          // no stack level of that index
+  wrong_size,             // a gain matrix of another size than m_i×m_i
+  not_positive_definite,  // K′ or D′ not symmetric positive definite (or not finite)
+  invalid_value,          // a damping factor or feedback bound out of range
+};
+/// The status's name (a static string).
+/// @realtime
+const char* to_string(UpdateStatus status);
 
 struct ControllerSettings {
   ControlLaw law = ControlLaw::Decoupled;
@@ -95,6 +121,14 @@ struct ControllerSettings {
   double svd_threshold = 0.05;
   /// Baseline only: reciprocal condition number of J̄ below which it is singular.
   double singular_tolerance = 1e-6;
+  /// Torque limits on the command (TorqueLimiter): off (the paper's law),
+  /// clip or scale (priority-preserving).
+  TorqueLimitMode torque_limit_mode = TorqueLimitMode::off;
+  /// τ_max, size n; empty: the model's effort limits (URDF).
+  Eigen::VectorXd torque_limits;
+  /// How long a task enabled between steps blends from its current value
+  /// into its reference (set_enabled()), s, > 0.
+  double enable_blend_time = 0.5;
 };
 
 /// The control law (20) or (22) on a task stack, one step() per sampling period.
@@ -151,6 +185,47 @@ class TrackingController {
   StepStatus step(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
                   const Eigen::Ref<const Eigen::VectorXd>& qd, Eigen::Ref<Eigen::VectorXd> tau);
 
+  // ------------------------------------------------------------ between steps
+  // Called from the control thread between two step()s (never concurrently
+  // with one); each allocates nothing and never throws (docs/realtime.md).
+
+  /// Replaces the gains of stack level `level` from the next step on, after
+  /// checking them as the constructor does (without allocating: K′_i and D′_i
+  /// symmetric positive definite, a damping factor > 0, a feedback bound > 0).
+  /// stack()[level].gains shows the new gains; switching between a fixed D′_i
+  /// and D′_i = c·Λ_i resizes that copy (the one case that allocates).
+  /// @param level  0 … r − 1.
+  /// @param gains  the new gains, sized for the level's task.
+  /// @return ok, or why nothing was changed.
+  /// @realtime
+  UpdateStatus set_gains(int level, const TaskGains& gains);
+  /// Switches stack level `level` off (from the next step it takes no degrees
+  /// of freedom: J_i = 0, like a gated-off chart, Proposition 3) or on. A
+  /// level switched on starts from where the robot is: its reference is
+  /// offset by δ(t) = w(τ)(δ₀ + δ̇₀ (t − t_e)), δ₀ = x ⊖ x_d and δ̇₀ = ẋ − ẋ_d at
+  /// the first step t_e after the call, w a quintic from 1 (w′ = w″ = 0) to 0
+  /// over τ = (t − t_e)/enable_blend_time ∈ [0, 1]: x̃ = 0 and s = 0 at t_e,
+  /// the reference itself from t_e + enable_blend_time on.
+  /// @param level    0 … r − 1.
+  /// @param enabled  true: on.
+  /// @return ok or invalid_level.
+  /// @realtime
+  UpdateStatus set_enabled(int level, bool enabled);
+  /// Whether stack level `level` is on (false for an invalid level).
+  /// @realtime
+  bool enabled(int level) const;
+  /// The torque limiter (mode off unless ControllerSettings asked for one).
+  const TorqueLimiter& torque_limiter() const { return *torque_limiter_; }
+  /// Sets the torque limits (setup; the factories call it with
+  /// ControllerSettings).
+  /// @param mode    off, clip or scale.
+  /// @param limits  τ_max, size n; empty: the model's effort limits.
+  /// @param enable_blend_time  see set_enabled(), > 0.
+  /// @throws std::invalid_argument for limits of another size, ≤ 0 or NaN,
+  ///         or a blend time that is not finite and > 0.
+  /// @setup
+  void configure(TorqueLimitMode mode, const Eigen::VectorXd& limits, double enable_blend_time);
+
   const std::string& name() const { return name_; }
   ControlLaw law() const { return law_; }
   const RobotModel& model() const { return *model_; }
@@ -170,7 +245,27 @@ class TrackingController {
   std::vector<std::string> warnings_;
   ControllerDiagnostics diag_;
 
+  // One stack level's switch state (set_enabled()) and enabling blend.
+  struct LevelState {
+    bool enabled = true;
+    bool start_pending = false;  // switched on: the blend starts at the next step
+    bool blending = false;
+    double blend_start = 0.0;
+  };
+  void apply_enable_blend(int level, double t);
+  void evaluate_free_motion(double t);
+
+  std::vector<LevelState> levels_;
+  std::vector<BoundTask*> bound_tasks_;  // per level; null for other tasks
+  bool has_bounds_ = false;
+  double enable_blend_time_ = 0.5;
+  std::unique_ptr<TorqueLimiter> torque_limiter_;
+  std::vector<Eigen::LLT<Eigen::MatrixXd>> gain_check_;  // per level, m_i×m_i
+
   // workspace (sizes: m = total task dimension, n = dof)
+  Eigen::VectorXd blend_offset_, blend_rate_;  // m: δ₀, δ̇₀ of levels blending in
+  Eigen::LLT<Eigen::MatrixXd> inertia_llt_;    // n×n, q̈ of the free stack
+  Eigen::VectorXd qdd_free_, no_motion_;       // n, and empty
   Eigen::MatrixXd J_, Jdot_;                   // m×n
   Eigen::MatrixXd nn_;                         // n×n (Ṁ)
   std::unique_ptr<TrackingLaw> tracking_law_;  // (20) or (22)

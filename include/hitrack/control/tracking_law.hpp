@@ -87,6 +87,21 @@ class TrackingLaw {
   ///      of the size given; the outputs do not alias the inputs.
   /// @realtime
   void evaluate(const StackDecomposition& d, const LawInputs& in, const LawOutputs& out);
+  /// The task forces f of the last evaluate(), size m: τ = g + J̄ᵀ f, so
+  /// J̄_iᵀ f_i is task i's share of the torque (what TorqueLimiter scales).
+  /// @realtime
+  const Eigen::VectorXd& task_forces() const { return f_; }
+  /// Replaces task i's gains for the next evaluate(). Not checked here (the
+  /// controller checks them, TrackingController::set_gains()).
+  /// @param i  the task, 0 … r − 1.
+  /// @param stiffness  K′_i, m_i×m_i.
+  /// @param damping    D′_i, m_i×m_i, or empty for D′_i = damping_factor·Λ_i.
+  /// @param damping_factor, max_feedback_velocity  as in LawGains.
+  /// @pre 0 ≤ i < r and the sizes as stated.
+  /// @realtime
+  void set_gains(int i, const Eigen::Ref<const Eigen::MatrixXd>& stiffness,
+                 const Eigen::Ref<const Eigen::MatrixXd>& damping, double damping_factor,
+                 double max_feedback_velocity);
 
  private:
   template <int N>

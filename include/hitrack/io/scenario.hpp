@@ -89,6 +89,9 @@ struct Scenario {
   std::shared_ptr<RobotModel> model;
   /// Tasks in priority order, each with its reference and gains.
   std::vector<StackEntry> stack;
+  /// Per task, whether it is on at the start (`enabled`, default true; see
+  /// TrackingController::set_enabled()).
+  std::vector<bool> stack_enabled;
   /// Per task, how its reference was declared, e.g. "mapped from trajectory 'qd'".
   std::vector<std::string> reference_descriptions;
   /// Joint trajectories declared under `trajectories`, by name.

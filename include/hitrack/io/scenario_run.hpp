@@ -71,6 +71,32 @@ struct GateStatistics {
   double max_tau_jump_time = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// The active set of one bound task (BoundTask: joint limits, ...).
+struct BoundStatistics {
+  std::string task;
+  int activations = 0, releases = 0;
+  /// Seconds with at least one row active.
+  double active_time = 0.0;
+  /// Smallest min(x − x_lo, x_hi − x) over rows and steps (negative: crossed),
+  /// and when. Kept while the task is switched off too.
+  double min_margin = std::numeric_limits<double>::infinity();
+  double min_margin_time = std::numeric_limits<double>::quiet_NaN();
+  /// Largest max_j |τ_j(t_k) − τ_j(t_{k−1})| over the steps at which a row
+  /// switched, and when; NaN while none did.
+  double max_tau_jump = std::numeric_limits<double>::quiet_NaN();
+  double max_tau_jump_time = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// What the controller's torque limits did over a run.
+struct TorqueLimitStatistics {
+  int exceeded_steps = 0;        // the law's τ was beyond a limit
+  int scaled_steps = 0;          // scale: a task's share was scaled below 1
+  int clipped_steps = 0;         // a joint was clipped
+  double max_excess = 0.0;       // largest max_j (|τ_law,j| − τ_max,j), N m
+  double max_abs_tau = 0.0;      // largest |τ_j| commanded, N m
+  int lowest_scaled_level = -1;  // highest-priority level ever scaled (0-based), −1: none
+};
+
 /// Chart-free errors (scenario `metrics`), gate switches and joint-limit margin.
 struct RunMetrics {
   bool enabled = false;               // a `metrics` section was given
@@ -80,6 +106,11 @@ struct RunMetrics {
   /// without a switch (for comparison).
   double max_tau_jump_at_switch = std::numeric_limits<double>::quiet_NaN();
   double max_tau_jump_elsewhere = 0.0;
+  std::vector<BoundStatistics> bounds;  // one per bound task, in stack order
+  /// Largest torque jump at a bound switch (NaN: none); bound switches are
+  /// not part of max_tau_jump_at_switch and not "elsewhere" either.
+  double max_tau_jump_at_bound_switch = std::numeric_limits<double>::quiet_NaN();
+  TorqueLimitStatistics torque_limits;
   /// Smallest distance of q to a joint limit over the run (rad), which joint, when.
   double min_joint_limit_margin = std::numeric_limits<double>::infinity();
   int min_margin_joint = -1;
@@ -121,6 +152,8 @@ class RunMetricsTracker {
   const Scenario& scenario_;
   RunMetrics metrics_;
   std::vector<int> gated_index_;  // stack indices of the gated tasks
+  std::vector<int> bound_index_;  // ... and of the bound tasks
+  std::vector<int> last_bound_switches_;
   std::vector<int> last_switches_;
   Eigen::VectorXd tau_previous_;
   bool has_previous_ = false;
