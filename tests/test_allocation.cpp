@@ -18,6 +18,7 @@
 #include "hitrack/reference/task_mapped_reference.hpp"
 #include "hitrack/reference/waypoint_trajectory.hpp"
 #include "hitrack/sim/model_plant.hpp"
+#include "hitrack/tasks/bound_task.hpp"
 #include "hitrack/tasks/circle_tasks.hpp"
 #include "hitrack/tasks/euler_task.hpp"
 #include "hitrack/tasks/gated_task.hpp"
@@ -310,6 +311,64 @@ TEST(Allocation, Fig6StackOnAUrdfModelAllocatesNothingThroughEveryChartSwitch) {
     EXPECT_GT(factored_steps, 0);
     EXPECT_LT(c->diagnostics().error.tail(7).norm(), 1e-3) << "the loop converged";
   }
+}
+
+// Joint limits (a bound row switching on and off), priority-preserving torque
+// limits (scaling active), and the between-steps changes: gains, a task
+// switched off and on, on the iiwa.
+TEST(Allocation, BoundsTorqueScalingAndBetweenStepChangesAllocateNothing) {
+  const std::string urdf = std::string(HITRACK_SOURCE_DIR) + "/robots/iiwa14.urdf";
+  auto model = std::make_shared<NativeModel>(urdf, "base", "ee");
+  Eigen::VectorXd q0(7), q1(7);
+  q0 << 0.0, 0.67, 0.0, -1.46, 0.0, 1.0, 0.0;
+  q1 = q0;
+  q1(2) = 0.8;  // the posture drives A3 past its bound at 0.3 rad, and back
+  auto qref = std::make_shared<WaypointTrajectory>(std::vector<double>{0, 1.5, 3.0},
+                                                   std::vector<Eigen::VectorXd>{q0, q1, q0});
+  auto limit = std::make_shared<BoundTask>(
+      "a3", std::make_unique<JointTask>("q3", *model, std::vector<int>{2}),
+      Eigen::VectorXd::Constant(1, -2.9), Eigen::VectorXd::Constant(1, 0.3));
+  auto tip = std::make_shared<PositionTask>("tip", *model, "ee", std::vector<int>{0, 1, 2});
+  auto posture = std::make_shared<JointTask>("q", *model);
+  std::vector<StackEntry> stack{
+      {limit, nullptr, TaskGains::defaults(1)},
+      {tip, std::make_shared<TaskMappedReference>(*model, *tip, qref), TaskGains::defaults(3)},
+      {posture, qref, TaskGains::defaults(7)}};
+  ControllerSettings settings;
+  settings.torque_limit_mode = TorqueLimitMode::scale;
+  settings.torque_limits = Eigen::VectorXd::Constant(7, 60.0);  // below what the start asks for
+  auto c = make_hierarchical_tracker(model, std::move(stack), settings);
+  ModelPlant plant(*model, Integrator::Euler);
+  Eigen::VectorXd start = q0;
+  start(0) += 0.3;  // a large initial error: the first steps are beyond 60 N m
+  plant.reset(start, Eigen::VectorXd::Zero(7));
+  TaskGains soft = TaskGains::defaults(7), stiff = TaskGains::defaults(7);
+  soft.stiffness *= 0.5;
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(7);
+  long allocations = 0;
+  int usable_steps = 0, scaled_steps = 0, free_steps = 0;
+  for (int k = 0; k < 4000; ++k) {
+    {
+      Counting counting;
+      if (k == 500) c->set_gains(2, soft);
+      if (k == 900) c->set_gains(2, stiff);
+      if (k == 1000) c->set_enabled(1, false);
+      if (k == 1200) c->set_enabled(1, true);
+      usable_steps += usable(c->step(k * 1e-3, plant.q(), plant.qd(), tau));
+      plant.step(tau, 1e-3);
+      allocations += g_allocations;
+    }
+    scaled_steps += c->diagnostics().torque_limit.first_scaled_level >= 0;
+    free_steps += c->diagnostics().free_motion_evaluated;
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(usable_steps, 4000);
+  // the run covered what it is meant to
+  EXPECT_GT(scaled_steps, 0);
+  EXPECT_GT(free_steps, 0);
+  EXPECT_GE(limit->activations(), 1);
+  EXPECT_GE(limit->releases(), 1);
+  EXPECT_GE(limit->min_margin(), 0.0);
 }
 
 TEST(Allocation, TheCounterSeesAllocations) {

@@ -349,3 +349,50 @@ TEST(BetweenSteps, ATaskEnabledInMidRunStartsFromWhereTheRobotIs) {
 }
 
 }  // namespace
+
+namespace {
+
+// The scenario keys of this file refuse bad values with the key path.
+void expect_scenario_error(const std::string& from, const std::string& to,
+                           const std::string& expected) {
+  std::string text = test::read_file(kScenarios + "/fig6_joint_limits.yaml");
+  text = test::replaced(text, from, to);
+  try {
+    parse_scenario(text, "fig6_joint_limits.yaml", kScenarios);
+    ADD_FAILURE() << "no error for " << to;
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+  }
+}
+
+TEST(LimitScenarioKeys, BadValuesAreRefusedWithTheirPlace) {
+  expect_scenario_error("    upper: [0.5]\n", "    upper: [0.5, 1.0]\n", "a list of 1 bounds");
+  expect_scenario_error("    upper: [0.5]\n", "    upper: maybe\n", "expected 'urdf'");
+  expect_scenario_error("    upper: [0.5]\n", "    upper: [0.5]\n    reference: {constant: [0]}\n",
+                        "carries its own reference");
+  expect_scenario_error("    upper: [0.5]\n", "    upper: [0.5]\n    braking_acceleration: -1\n",
+                        "braking_acceleration must be finite and > 0");
+  expect_scenario_error("    upper: [0.5]\n", "    upper: [0.5]\n    stiffness_of_bound: 1\n",
+                        "stiffness_of_bound");
+  expect_scenario_error("controller: {name: hierarchical, law: decoupled, svd_threshold: 0.05}",
+                        "controller: {name: hierarchical, torque_limits: {mode: saturate}}",
+                        "expected 'off', 'clip' or 'scale'");
+  expect_scenario_error(
+      "controller: {name: hierarchical, law: decoupled, svd_threshold: 0.05}",
+      "controller: {name: hierarchical, torque_limits: {mode: clip, limits: [1, 2]}}",
+      "a list of 7 torque limits");
+  expect_scenario_error("controller: {name: hierarchical, law: decoupled, svd_threshold: 0.05}",
+                        "controller: {name: hierarchical, torque_limits: {mode: clip, limits: "
+                        "[1, 2, 3, 4, 5, 6, 0]}}",
+                        "expected a limit > 0");
+  // the URDF limits are the default of joint_limits
+  std::string text = test::read_file(kScenarios + "/fig6_joint_limits.yaml");
+  text = test::replaced(text, "    joints: [2]\n    upper: [0.5]\n", "");
+  const Scenario s = parse_scenario(text, "fig6_joint_limits.yaml", kScenarios);
+  const auto& b = dynamic_cast<const BoundTask&>(*s.stack[0].task);
+  ASSERT_EQ(b.dim(), 7);
+  EXPECT_EQ(b.upper(), s.model->position_upper());
+  EXPECT_EQ(b.lower(), s.model->position_lower());
+}
+
+}  // namespace
