@@ -12,6 +12,7 @@
 
 #include "hitrack/control/hierarchy.hpp"
 #include "hitrack/control/tracking_law.hpp"
+#include "hitrack/model/kdl_model.hpp"
 #include "hitrack/model/native_model.hpp"
 #include "hitrack/reference/ik_joint_trajectory.hpp"
 #include "hitrack/reference/mapped_joint_trajectory.hpp"
@@ -369,6 +370,39 @@ TEST(Allocation, BoundsTorqueScalingAndBetweenStepChangesAllocateNothing) {
   EXPECT_GE(limit->activations(), 1);
   EXPECT_GE(limit->releases(), 1);
   EXPECT_GE(limit->min_margin(), 0.0);
+}
+
+// A payload set and cleared between steps, on both URDF backends.
+TEST(Allocation, PayloadChangesBetweenStepsAllocateNothing) {
+  const std::string urdf = std::string(HITRACK_SOURCE_DIR) + "/robots/iiwa14.urdf";
+  std::vector<std::shared_ptr<RobotModel>> models{std::make_shared<NativeModel>(urdf, "base", "ee"),
+                                                  std::make_shared<KdlModel>(urdf, "base", "ee")};
+  for (const auto& model : models) {
+    const int ee = model->find_frame("ee");
+    Payload p;
+    p.mass = 1.5;
+    p.com << 0.01, 0.0, 0.05;
+    p.inertia_com = Eigen::Vector3d(0.002, 0.003, 0.004).asDiagonal();
+    const Eigen::VectorXd q = Eigen::VectorXd::Constant(7, 0.3);
+    const Eigen::VectorXd qd = Eigen::VectorXd::Constant(7, 0.5);
+    model->update(q, qd);
+    const Eigen::MatrixXd nominal = model->inertia();
+    long allocations = 0;
+    double change = 0.0;
+    {
+      Counting counting;
+      EXPECT_EQ(model->set_payload(ee, p), PayloadStatus::ok);
+      model->update(q, qd);
+      change = (model->inertia() - nominal).cwiseAbs().maxCoeff();
+      model->clear_payload();
+      EXPECT_EQ(model->set_payload(-1, p), PayloadStatus::unknown_frame);
+      model->update(q, qd);
+      allocations += g_allocations;
+    }
+    EXPECT_EQ(allocations, 0) << model->backend();
+    EXPECT_GT(change, 1e-3) << "the payload took effect";
+    EXPECT_EQ(model->inertia(), nominal) << "and was cleared";
+  }
 }
 
 TEST(Allocation, TheCounterSeesAllocations) {

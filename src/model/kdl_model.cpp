@@ -26,6 +26,14 @@ KDL::Frame to_kdl(const Eigen::Isometry3d& t) {
 
 Eigen::Vector3d to_eigen(const KDL::Vector& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
 
+// KDL's inertia of a body of mass m, centre of mass c and inertia I_c about c,
+// all in the segment (link) frame.
+KDL::RigidBodyInertia to_kdl(double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& ic) {
+  return KDL::RigidBodyInertia(
+      mass, KDL::Vector(com.x(), com.y(), com.z()),
+      KDL::RotationalInertia(ic(0, 0), ic(1, 1), ic(2, 2), ic(0, 1), ic(0, 2), ic(1, 2)));
+}
+
 Eigen::Matrix3d to_eigen(const KDL::Rotation& r) {
   Eigen::Matrix3d m;
   for (int i = 0; i < 3; ++i)
@@ -51,6 +59,11 @@ struct KdlModel::Impl {
   Eigen::VectorXd lower, upper, effort;  // nj
   std::vector<LinkInertia> inertias;     // ns
   std::vector<FixedFrame> fixed_frames;
+
+  // payload: the segment whose inertia in `chain` holds its own ⊕ the payload
+  // (−1: none), and that segment's own KDL inertia, to put back bit for bit
+  int payload_segment = -1;
+  KDL::RigidBodyInertia saved_inertia;
 
   // workspace: KDL solvers keep a reference to `chain`, so Impl never moves
   std::unique_ptr<KDL::ChainDynParam> dynparam;
@@ -83,7 +96,9 @@ struct KdlModel::Impl {
         upper(o.upper),
         effort(o.effort),
         inertias(o.inertias),
-        fixed_frames(o.fixed_frames) {
+        fixed_frames(o.fixed_frames),
+        payload_segment(o.payload_segment),
+        saved_inertia(o.saved_inertia) {
     init_workspace();
   }
 
@@ -196,11 +211,8 @@ std::unique_ptr<KdlModel::Impl> KdlModel::Impl::build(const std::string& xml,
     li.com = link.inertia.com();
     li.inertia_com = link.inertia.inertia_com();
     impl->inertias.push_back(li);
-    const Eigen::Matrix3d& ic = li.inertia_com;
-    const KDL::RigidBodyInertia kdl_inertia(
-        li.mass, KDL::Vector(li.com.x(), li.com.y(), li.com.z()),
-        KDL::RotationalInertia(ic(0, 0), ic(1, 1), ic(2, 2), ic(0, 1), ic(0, 2), ic(1, 2)));
-    impl->chain.addSegment(KDL::Segment(link.name, kdl_joint, f_origin, kdl_inertia));
+    impl->chain.addSegment(
+        KDL::Segment(link.name, kdl_joint, f_origin, to_kdl(li.mass, li.com, li.inertia_com)));
     impl->links.push_back(link.name);
   }
   const auto to_vector = [](const std::vector<double>& v) {
@@ -288,6 +300,39 @@ void KdlModel::compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
   }
 
   w.forward_kinematics(q, qd);
+}
+
+// ------------------------------------------------------------ payload
+// The solvers keep a reference to impl_->chain and read each segment's inertia
+// at every call (KDL 1.5: ChainDynParam::JntToMass, ChainIdSolver_RNE::CartToJnt),
+// so replacing one segment's RigidBodyInertia in place (Segment::setInertia, a
+// copy of ten doubles) is all it takes; the chain's structure is unchanged, so
+// no solver needs updateInternalDataStructures(). No allocation.
+PayloadStatus KdlModel::attach_payload(int native_index, const Payload& payload) {
+  Impl& w = *impl_;
+  // native frame 0 is the base; segment s = native_index − 1 moves if a joint
+  // at or before it does (segments before the first joint are fixed to the base)
+  const int s = native_index - 1;
+  if (s < w.segment_of_joint.front()) return PayloadStatus::frame_not_on_moving_body;
+  detach_payload();  // one payload at a time: the earlier one goes first
+  const LinkInertia& own = w.inertias[s];
+  Payload nominal;
+  nominal.mass = own.mass;
+  nominal.com = own.com;
+  nominal.inertia_com = own.inertia_com;
+  const Payload combined = combine_rigid_bodies(nominal, payload);
+  KDL::Segment& segment = w.chain.getSegment(static_cast<unsigned>(s));
+  w.saved_inertia = segment.getInertia();
+  segment.setInertia(to_kdl(combined.mass, combined.com, combined.inertia_com));
+  w.payload_segment = s;
+  return PayloadStatus::ok;
+}
+
+void KdlModel::detach_payload() {
+  Impl& w = *impl_;
+  if (w.payload_segment < 0) return;
+  w.chain.getSegment(static_cast<unsigned>(w.payload_segment)).setInertia(w.saved_inertia);
+  w.payload_segment = -1;
 }
 
 // The frames read the forward pass only (compute_native_frame).

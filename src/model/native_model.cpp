@@ -46,6 +46,15 @@ int checked_dof(const NativeModel::Description& d) {
   return static_cast<int>(n);
 }
 
+// A body's own lumped inertia as mass properties in its frame.
+Payload nominal_inertia(const NativeModel::Body& b) {
+  Payload p;
+  p.mass = b.mass;
+  p.com = b.com;
+  p.inertia_com = b.inertia_com;
+  return p;
+}
+
 }  // namespace
 
 // ------------------------------------------------------------ construction
@@ -60,6 +69,8 @@ NativeModel::NativeModel(Description d)
       fixed_frames_(std::move(d.fixed_frames)),
       bodies_(std::move(d.bodies)),
       state_(bodies_.size()) {
+  effective_.reserve(bodies_.size());
+  for (const Body& b : bodies_) effective_.push_back(nominal_inertia(b));
   // native frame i is links_[i] (base first), as in KdlModel
   for (const std::string& link : links_) add_native_frame(link);
   for (const FixedFrame& f : fixed_frames_) add_frame(f.name, f.parent, f.offset);
@@ -68,6 +79,24 @@ NativeModel::NativeModel(Description d)
 
 std::unique_ptr<RobotModel> NativeModel::clone() const {
   return std::unique_ptr<RobotModel>(new NativeModel(*this));
+}
+
+// ------------------------------------------------------------ payload
+// Fixed-size arithmetic on the preallocated effective_: no allocation.
+PayloadStatus NativeModel::attach_payload(int native_index, const Payload& payload) {
+  const LinkFrame& link = link_frames_[native_index];
+  if (link.body < 0) return PayloadStatus::frame_not_on_moving_body;
+  detach_payload();  // one payload at a time: the earlier one goes first
+  effective_[link.body] = combine_rigid_bodies(nominal_inertia(bodies_[link.body]),
+                                               transform_payload(payload, link.offset));
+  payload_body_ = link.body;
+  return PayloadStatus::ok;
+}
+
+void NativeModel::detach_payload() {
+  if (payload_body_ < 0) return;
+  effective_[payload_body_] = nominal_inertia(bodies_[payload_body_]);
+  payload_body_ = -1;
 }
 
 // ------------------------------------------------------------ evaluation
@@ -116,7 +145,7 @@ void NativeModel::compute_dynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
   // composite slots hold the body's own values until the backward pass)
   for (int k = 0; k < n; ++k) {
     propagate_kinematics(k, q(k), qd(k));
-    const Body& b = bodies_[k];
+    const Payload& b = effective_[k];  // the body's own inertia, or with the payload
     BodyState& s = state_[k];
     const Eigen::Vector3d& position = s.position;
 

@@ -29,6 +29,14 @@
 //   prismatic:  J_j = [z_j; 0],  J̇_j = [ż_j; 0],   with ż_j = ω_parent × z_j.
 // update_kinematics() runs this forward pass alone (no KDL solver calls).
 //
+// Payload (RobotModel::set_payload()): the segment of the payload's frame gets
+// its own inertia ⊕ the payload (combine_rigid_bodies(), link frame) in place
+// of its own, in the chain the KDL solvers read. KDL allows this at run time
+// without rebuilding anything: ChainDynParam and ChainIdSolver_RNE keep a
+// reference to the chain (not a copy) and read Segment::getInertia() at every
+// call, and Segment::setInertia() copies ten doubles. link_inertias() keeps
+// the nominal values.
+//
 // Setup (construction) throws std::invalid_argument (bad content) or
 // std::runtime_error (unreadable file) with a message that starts with the file
 // name and says what is wrong. update() allocates nothing.
@@ -81,6 +89,8 @@ class KdlModel final : public RobotModel {
 
   std::string backend() const override { return "kdl"; }
   std::unique_ptr<RobotModel> clone() const override;
+  /// True: set_payload() adds the payload to the segment carrying the frame.
+  bool supports_payload() const override { return true; }
 
   /// The file name (or source name) the model was read from.
   const std::string& source() const;
@@ -90,7 +100,8 @@ class KdlModel final : public RobotModel {
   const Eigen::Vector3d& gravity_vector() const;
   /// The chain's links from base to tip (base first; fixed links included).
   const std::vector<std::string>& chain_links() const;
-  /// Inertia of every chain link after base (size chain_links().size() − 1).
+  /// Inertia of every chain link after base (size chain_links().size() − 1),
+  /// nominal (without a payload).
   const std::vector<LinkInertia>& link_inertias() const;
   /// Throws std::invalid_argument, naming the file, the chain and its joints, if
   /// `size` (the length of, e.g., a scenario's initial state, described by
@@ -103,6 +114,8 @@ class KdlModel final : public RobotModel {
   void compute_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
                           const Eigen::Ref<const Eigen::VectorXd>& qd) override;
   void compute_native_frame(int native_index, FrameKinematics& out) override;
+  PayloadStatus attach_payload(int native_index, const Payload& payload) override;
+  void detach_payload() override;
 
  private:
   struct Impl;

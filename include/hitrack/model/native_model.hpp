@@ -61,6 +61,11 @@
 // other means: that constructor and all the computation need Eigen only and
 // belong to the real-time core hitrack_core (src/model/native_model.cpp).
 //
+// Payload (RobotModel::set_payload()): the body that carries the payload's
+// frame uses its lumped inertia ⊕ the payload (combine_rigid_bodies(): one
+// mass, com and inertia about the com, in the body frame) instead of its own;
+// bodies() keeps the nominal values, so clearing restores them exactly.
+//
 // Setup (construction) throws std::invalid_argument (bad content) or
 // std::runtime_error (unreadable file) with a message that starts with the
 // file name (the description's `source`) and says what is wrong. update()
@@ -106,6 +111,8 @@ class NativeModel final : public RobotModel {
 
   std::string backend() const override { return "native"; }
   std::unique_ptr<RobotModel> clone() const override;
+  /// True: set_payload() adds the payload to the body carrying the frame.
+  bool supports_payload() const override { return true; }
 
   const std::string& source() const { return source_; }
   const std::string& base_link() const { return base_; }
@@ -114,7 +121,8 @@ class NativeModel final : public RobotModel {
   /// The chain's links from base to tip (base first; fixed links included).
   const std::vector<std::string>& chain_links() const { return links_; }
 
-  /// One moving body: the description, constant after construction.
+  /// One moving body: the description, constant after construction (the
+  /// nominal inertia: without a payload).
   struct Body {
     std::string link;  // the joint's child link, whose frame is the body frame
     /// parent body frame (or the base) ← this joint's frame at q = 0: the
@@ -164,6 +172,8 @@ class NativeModel final : public RobotModel {
   void compute_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q,
                           const Eigen::Ref<const Eigen::VectorXd>& qd) override;
   void compute_native_frame(int native_index, FrameKinematics& out) override;
+  PayloadStatus attach_payload(int native_index, const Payload& payload) override;
+  void detach_payload() override;
 
  private:
   // Per-body workspace, world coordinates.
@@ -193,6 +203,11 @@ class NativeModel final : public RobotModel {
   std::vector<LinkFrame> link_frames_;    // same size as links_
   std::vector<FixedFrame> fixed_frames_;  // off-chain links
   std::vector<Body> bodies_;              // n
+
+  // the inertias compute_dynamics() uses: bodies_' own, except body
+  // payload_body_ (if ≥ 0), which carries the payload; body frames
+  std::vector<Payload> effective_;  // n
+  int payload_body_ = -1;
 
   // workspace
   std::vector<BodyState> state_;  // n

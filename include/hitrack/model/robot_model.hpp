@@ -23,6 +23,15 @@
 // overrides compute_kinematics() with its forward pass alone and skips the cost
 // of M, C and g. The default compute_kinematics() runs compute_dynamics(), so a
 // backend that does not override it stays correct, only not cheaper.
+//
+// Payload. set_payload() attaches one rigid body (payload.hpp) to a frame,
+// between control steps: the backend adds it to the inertia of the body that
+// frame is fixed on, and every later update() includes it, until it is
+// replaced or cleared. RobotModel resolves an added frame to its native frame
+// (composing the offsets) and checks the arguments; a backend that can change
+// its inertias at run time overrides supports_payload(), attach_payload() and
+// detach_payload(). The default is a backend that cannot (set_payload()
+// returns PayloadStatus::unsupported).
 
 #include <memory>
 #include <string>
@@ -30,6 +39,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include "hitrack/model/payload.hpp"
 
 namespace hitrack {
 
@@ -147,6 +158,42 @@ class RobotModel {
   /// The q̇ of the last update() or update_kinematics(), size n.
   const Eigen::VectorXd& qd() const { return qd_; }
 
+  // ------------------------------------------------------------ payload (between steps)
+  /// True if this backend implements set_payload() (the native and KDL
+  /// backends do; the planar arm does not).
+  virtual bool supports_payload() const { return false; }
+  /// Attaches `payload` rigidly to frame `frame_index` (typically the tool
+  /// frame), replacing any earlier payload (payloads do not accumulate); the
+  /// next update() includes it in M, C and g. The frame may be an added one
+  /// (add_frame()): the payload is carried by the body its native frame is
+  /// fixed on, with the offsets of the frames in between. A zero mass clears
+  /// the payload (clear_payload()).
+  /// @param frame_index  a frame index (from find_frame() or add_frame()).
+  /// @param payload      mass, com and inertia about the com, all in the
+  ///                     frame `frame_index` (see payload.hpp).
+  /// @return PayloadStatus::ok when set or cleared. Otherwise nothing changed
+  ///         (the earlier payload, if any, stays): unsupported (this backend
+  ///         cannot; checked first), unknown_frame (index out of range),
+  ///         invalid_mass / invalid_com / invalid_inertia (check_payload()),
+  ///         frame_not_on_moving_body (the base or a link fixed to it: no
+  ///         joint carries it).
+  /// @realtime No allocation, no exception. Call it from the control thread
+  ///           between two steps: it changes what update() reads, so it must
+  ///           not run concurrently with update() or update_kinematics() (nor
+  ///           with readers of inertia(), coriolis(), gravity()). M, C, g keep
+  ///           their values until the next update().
+  PayloadStatus set_payload(int frame_index, const Payload& payload);
+  /// Removes the payload: the next update() gives the nominal M, C, g again,
+  /// bit for bit. Nothing happens if there is none (or the backend does not
+  /// support payloads).
+  /// @realtime Same conditions as set_payload().
+  void clear_payload();
+  /// The payload set last, as it was given (in frame payload_frame()); a zero
+  /// mass if there is none.
+  const Payload& payload() const { return payload_; }
+  /// The frame the payload is attached to, −1 if there is none.
+  int payload_frame() const { return payload_frame_; }
+
  protected:
   /// n joints named "joint1" … "jointN", no limits, M = E, C = 0, g = 0.
   /// @param dof  n (≥ 1).
@@ -185,6 +232,19 @@ class RobotModel {
   /// update_kinematics().
   virtual void compute_native_frame(int native_index, FrameKinematics& out) = 0;
 
+  /// Adds `payload` to the body that native frame `native_index` is fixed on,
+  /// replacing the payload attached earlier (if any, on any body), so that
+  /// compute_dynamics() uses it from now on. Called by set_payload() only
+  /// with a valid index and a checked payload of positive mass with a
+  /// symmetric inertia, expressed in the native frame; only if
+  /// supports_payload(). Must not allocate or throw; must change nothing
+  /// unless it returns ok.
+  /// @return ok, or frame_not_on_moving_body. The default: unsupported.
+  virtual PayloadStatus attach_payload(int native_index, const Payload& payload);
+  /// Restores the nominal inertias (no payload). Must not allocate or throw.
+  /// The default does nothing.
+  virtual void detach_payload() {}
+
   Eigen::MatrixXd inertia_;
   Eigen::MatrixXd coriolis_;
   Eigen::VectorXd gravity_;
@@ -211,6 +271,8 @@ class RobotModel {
   Eigen::VectorXd position_lower_, position_upper_, effort_limit_;
   std::vector<Frame> frames_;  // parents always precede children
   Eigen::VectorXd q_, qd_;
+  Payload payload_;         // as given to set_payload(), in frame payload_frame_
+  int payload_frame_ = -1;  // −1: no payload
 };
 
 }  // namespace hitrack
