@@ -7,6 +7,7 @@ Writes into RUN_DIR:
   errors.png   task error norms |x~_i|(t), log scale
   torques.png  joint torques tau_j(t)
   ranks.png    rank of each J-bar_i over time
+  bounds.png   bound tasks only: each row against its bounds, active spans shaded
   motion.png   planar arms only: the arm drawn every ~0.1 s (older poses
                fainter) over the desired and the actual end-effector path,
                as in Fig. 4 of the paper
@@ -285,6 +286,47 @@ def plot_path3d(log, summary, out):
     plt.close(fig)
 
 
+def plot_bounds(log, summary, out):
+    """bounds.png: each row of each bound task against its bounds, with the
+    spans where the task had a row active (rank > 0) shaded."""
+    rows = [(i, task, a) for i, task in enumerate(summary["tasks"], start=1)
+            if task.get("type") == "bounds" for a in range(task["dim"])]
+    if not rows:
+        return
+    t = log["t"]
+    fig, axes = plt.subplots(len(rows), 1, figsize=(FIGSIZE[0], 2.6 * len(rows)), sharex=True,
+                             squeeze=False)
+    for ax, (i, task, a) in zip(axes[:, 0], rows):
+        x = log["task%d.x%d" % (i, a + 1)]
+        ax.plot(t, x, color="C0", label="%s row %d" % (task["name"], a + 1))
+        # the bounds near the motion (a far URDF limit would flatten the curve)
+        low, high = float(np.nanmin(x)), float(np.nanmax(x))
+        pad = max(0.1, 0.15 * (high - low))
+        labelled = False
+        for key in ("lower", "upper"):
+            bound = task[key][a]
+            if bound is not None and math.isfinite(bound) and low - 3 * pad < bound < high + 3 * pad:
+                ax.axhline(bound, color="tab:red", linewidth=1.0,
+                           label=None if labelled else "bound")
+                labelled = True
+                low, high = min(low, bound), max(high, bound)
+        ax.set_ylim(low - pad, high + pad)
+        active = log["task%d.rank" % i] > 0
+        edges = np.flatnonzero(np.diff(np.concatenate(([0], active.astype(int), [0]))))
+        for k in range(0, len(edges), 2):
+            ax.axvspan(t[edges[k]], t[min(edges[k + 1], len(t) - 1)], color="tab:orange",
+                       alpha=0.15, label="active" if k == 0 else None)
+        ax.set_ylabel("x")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[-1, 0].set_xlabel("t [s]")
+    axes[0, 0].set_title("bound tasks: rows, bounds, active spans", fontsize=10)
+    mark_stop(axes[0, 0], summary)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "bounds.png"), dpi=DPI)
+    plt.close(fig)
+
+
 def main(argv):
     if len(argv) != 2:
         print(__doc__.strip(), file=sys.stderr)
@@ -303,6 +345,7 @@ def main(argv):
     plot_errors(log, summary, run)
     plot_torques(log, summary, run)
     plot_ranks(log, summary, run)
+    plot_bounds(log, summary, run)
     if "link_lengths" in summary.get("robot", {}):
         plot_motion(log, summary, run)
     if summary.get("metrics") and "e_O" in log:

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hitrack/tasks/bound_task.hpp"
 #include "hitrack/tasks/position_task.hpp"
 
 namespace hitrack {
@@ -210,6 +211,17 @@ std::string summary_json(const Scenario& scenario, const RunOutcome& outcome) {
       if (const auto* p = dynamic_cast<const PositionTask*>(scenario.stack[i].task.get())) {
         t["frame"] = scenario.model->frame_name(p->frame());
         t["components"] = p->components();
+      }
+      // bound tasks give their bounds, for plots of the rows against them
+      if (const auto* b = dynamic_cast<const BoundTask*>(scenario.stack[i].task.get())) {
+        json lower = json::array(), upper = json::array();
+        for (int a = 0; a < b->dim(); ++a) {
+          lower.push_back(number_or_null(b->lower()(a)));
+          upper.push_back(number_or_null(b->upper()(a)));
+        }
+        t["lower"] = lower;
+        t["upper"] = upper;
+        t["stop_margin"] = b->settings().stop_margin;
       }
     }
     t["final_error"] = number_or_null(s.final_error);
