@@ -128,6 +128,15 @@ TEST(BoundTask, ReleasesWhenTheFreeStackPullsAwayAndNotBefore) {
   EXPECT_EQ(j.task.jacobian().norm(), 0.0);
   j.at(0.975, -0.05, 1.25);
   EXPECT_FALSE(j.task.needs_free_motion());
+  // near the stop point after a release the row switches on only halfway to
+  // the bound (0.99), until it has been 2δ = 0.04 away from it
+  j.at(0.98, 0.01, 1.3);
+  EXPECT_FALSE(j.task.needs_free_motion());
+  j.at(0.991, 0.01, 1.31);
+  EXPECT_TRUE(j.task.needs_free_motion());
+  j.at(0.95, -0.1, 1.4);  // re-armed
+  j.at(0.98, 0.01, 1.5);
+  EXPECT_TRUE(j.task.needs_free_motion());
   EXPECT_EQ(j.task.activations(), 1);
   EXPECT_EQ(j.task.releases(), 1);
 }
@@ -177,6 +186,24 @@ TEST(JointLimits, Fig6HoldsA3AtItsTightenedLimitAndKeepsThePose) {
       "τ jump at switches %.4f N m, largest ordinary per-step change after 0.5 s %.4f N m\n",
       b.min_margin, b.activations, b.releases, b.active_time,
       run.metrics.max_tau_jump_at_bound_switch, largest_ordinary);
+}
+
+TEST(JointLimits, MeasurementNoiseAtTheStopPointDoesNotToggleTheRow) {
+  // noise on what the controller reads (5e-4 rad, 5e-3 rad/s): the release
+  // happens at the stop point, where a noisy q̇ changes sign; without the
+  // re-arming band the row switched on and off 2-5 times per run (seeds 3-5)
+  for (int seed : {3, 4, 5}) {
+    const Scenario s = scenario_with(
+        "fig6_joint_limits", "  plant: model\n",
+        "  plant: model\n  disturbances: {measurement_noise: {q: 0.0005, qd: 0.005, seed: " +
+            std::to_string(seed) + "}}\n");
+    const RunOutcome run = run_scenario(s);
+    ASSERT_TRUE(run.simulation.completed);
+    const BoundStatistics& b = run.metrics.bounds[0];
+    EXPECT_EQ(b.activations, 1) << seed;
+    EXPECT_EQ(b.releases, 1) << seed;
+    EXPECT_GE(b.min_margin, 0.0) << seed;
+  }
 }
 
 TEST(JointLimits, WhenTheLimitMakesThePoseInfeasibleTheLimitWinsAndThePoseDegrades) {

@@ -134,9 +134,14 @@ void BoundTask::update(const RobotModel& model, double t) {
     min_margin_ = std::isnan(margin_(a)) ? -std::numeric_limits<double>::infinity()
                                          : std::min(min_margin_, margin_(a));
     Row& r = rows_[a];
+    // a row released near its stop point is re-armed once it is 2δ away from
+    // the bound; until then it switches on only halfway between the stop
+    // point and the bound, so that noise at the stop point cannot toggle it
+    if (r.released_near && margin_(a) > 2.0 * stop) r.released_near = false;
+    const double trigger = r.released_near ? 0.5 * stop : stop;
     const double reach = v * std::abs(v) / (2.0 * a_b);  // braking distance, signed
-    r.due = r.side == 0 && ((v > 0.0 && x + reach >= upper_(a) - stop) || x > upper_(a) ||
-                            (v < 0.0 && x + reach <= lower_(a) + stop) || x < lower_(a));
+    r.due = r.side == 0 && ((v > 0.0 && x + reach >= upper_(a) - trigger) || x > upper_(a) ||
+                            (v < 0.0 && x + reach <= lower_(a) + trigger) || x < lower_(a));
     needs_free_motion_ = needs_free_motion_ || r.due || r.side != 0;
   }
   write_rows();
@@ -196,6 +201,7 @@ int BoundTask::update_active_set(double t, const Eigen::Ref<const Eigen::VectorX
       if (known && r.side * free_acceleration_(a) < -settings_.release_acceleration &&
           r.side * rate_(a) <= settings_.release_velocity) {
         r.side = 0;
+        r.released_near = true;
         ++releases_;
         last_switch_time_ = t;
         ++switched;

@@ -38,7 +38,10 @@
 //     from a rest at the stop point is what keeps the torque continuous
 //     there, and the two thresholds are the hysteresis: after a release the
 //     coordinate moves away (ẋ_a < 0) and the activation rule, which needs
-//     ẋ_a > 0, cannot switch it on again until the stack turns back.
+//     ẋ_a > 0, cannot switch it on again until the stack turns back. Against
+//     measurement noise at the stop point (where a release happens, and
+//     where a noisy ẋ_a changes sign), a released row switches on again only
+//     at x_hi − δ/2 until it has been 2δ away from the bound.
 // This is the hierarchical active set of the inequality-task literature
 // (Kanoun, Lamiraux, Wieber, T-RO 2011; Escande, Mansard, Wieber, IJRR 2014),
 // with the release test of the multiplier replaced by the free acceleration:
@@ -159,7 +162,8 @@ class BoundTask final : public Task {
     int side = 0;  // 0 inactive, +1 held below x_hi, −1 held above x_lo
     double t0 = 0.0, duration = 1.0;
     double c[6] = {0, 0, 0, 0, 0, 0};
-    bool due = false;  // the activation rule holds at the last update
+    bool due = false;            // the activation rule holds at the last update
+    bool released_near = false;  // released, not yet 2δ away from the bound
   };
   void activate(int row, double t, double acceleration);
   void write_rows();
