@@ -45,6 +45,7 @@ const std::vector<std::pair<std::string, std::string>>& plot_files() {
       {"errors.png", "task errors"},
       {"torques.png", "joint torques"},
       {"ranks.png", "ranks"},
+      {"bounds.png", "bound rows against their bounds"},
       {"fig6_charts.png", "charts and gates (Fig. 6)"},
       {"fig7_errors.png", "e_O, e_p, e_q (Fig. 7)"},
       {"path3d.png", "end-effector path"}};

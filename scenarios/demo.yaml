@@ -60,3 +60,15 @@ runs:
     figure: "6/7"
     panel: "panda"
     expect_completed: true
+  - file: fig6_joint_limits.yaml
+    title: "Beyond the paper: fig6 with joint A3 bounded at 0.5 rad (a bound task on top, m = 18)"
+    figure: "limits"
+    panel: "A3 held"
+    expect_completed: true
+    note: "The reference takes A3 to 0.78 rad. The bound row switches on at t = 1.6 s and holds A3 at its stop point, 0.48 rad. The pose keeps its accuracy through the one redundant degree of freedom, and the posture gives way. The torque changes by 0.012 N m at the switches (bounds.png)."
+  - file: fig6_joint_limits_infeasible.yaml
+    title: "Beyond the paper: fig6 with joint A4 bounded at -1.5 rad, which the pose cannot honour"
+    figure: "limits"
+    panel: "A4 held"
+    expect_completed: true
+    note: "Strict priority: the bound holds, and the position, lower in the stack, is off by up to 0.23 m while the path needs more elbow. The orientation stays accurate."

@@ -9,6 +9,7 @@
 #include "hitrack/control/controller.hpp"
 #include "hitrack/control/hierarchy.hpp"
 #include "hitrack/control/stack_decomposition.hpp"
+#include "hitrack/tasks/bound_task.hpp"
 
 namespace hitrack::python {
 
@@ -111,16 +112,21 @@ void bind_control(py::module_& m) {
       .def(py::init([](std::shared_ptr<Task> task, const py::object& reference,
                        std::optional<TaskGains> gains) {
              if (!task) throw py::value_error("StackEntry: task must be a Task");
-             if (reference.is_none())
+             const bool bound = dynamic_cast<const BoundTask*>(task.get()) != nullptr;
+             if (reference.is_none() && !bound)
                throw py::value_error("StackEntry: reference must be a Reference");
+             if (!reference.is_none() && bound)
+               throw py::value_error(
+                   "StackEntry: a BoundTask carries its own reference; pass reference=None");
              StackEntry e;
              e.gains = gains ? *gains : TaskGains::defaults(task->dim());
              e.task = std::move(task);
-             e.reference = keep_alive_shared<Reference>(reference);
+             if (!bound) e.reference = keep_alive_shared<Reference>(reference);
              return e;
            }),
-           py::arg("task"), py::arg("reference"), py::arg("gains") = py::none(),
-           "gains=None: footnote 7's defaults (K' = 100 E, D' = 5 Lambda).")
+           py::arg("task"), py::arg("reference") = py::none(), py::arg("gains") = py::none(),
+           "gains=None: footnote 7's defaults (K' = 100 E, D' = 5 Lambda). A BoundTask takes "
+           "no reference (reference=None): it has its own.")
       .def_readonly("task", &StackEntry::task)
       .def_readonly("reference", &StackEntry::reference)
       .def_readwrite("gains", &StackEntry::gains);
@@ -138,17 +144,51 @@ void bind_control(py::module_& m) {
       .value("invalid_input", StepStatus::invalid_input);
   m.def("usable", &usable, py::arg("status"), "True for ok and degraded (tau is a command).");
 
+  py::enum_<TorqueLimitMode>(m, "TorqueLimitMode")
+      .value("off", TorqueLimitMode::off, "The law's torque as it is (the paper).")
+      .value("clip", TorqueLimitMode::clip, "Each joint saturated on its own.")
+      .value("scale", TorqueLimitMode::scale,
+             "Priority-preserving: the task shares scaled from the top down.");
+  py::class_<TorqueLimitReport>(m, "TorqueLimitReport", "What the torque limits did in a step.")
+      .def_readonly("exceeded", &TorqueLimitReport::exceeded)
+      .def_readonly("excess", &TorqueLimitReport::excess, "max_j (|tau_j| - limit_j), N m.")
+      .def_readonly("first_scaled_level", &TorqueLimitReport::first_scaled_level,
+                    "0-based; -1: none scaled.")
+      .def_readonly("first_scale", &TorqueLimitReport::first_scale)
+      .def_readonly("clipped_joints", &TorqueLimitReport::clipped_joints);
+  py::enum_<UpdateStatus>(m, "UpdateStatus")
+      .value("ok", UpdateStatus::ok)
+      .value("invalid_level", UpdateStatus::invalid_level)
+      .value("wrong_size", UpdateStatus::wrong_size)
+      .value("not_positive_definite", UpdateStatus::not_positive_definite)
+      .value("invalid_value", UpdateStatus::invalid_value);
+
   py::class_<ControllerSettings>(m, "ControllerSettings")
-      .def(py::init([](ControlLaw law, double svd_threshold, double singular_tolerance) {
-             return ControllerSettings{law, svd_threshold, singular_tolerance};
+      .def(py::init([](ControlLaw law, double svd_threshold, double singular_tolerance,
+                       TorqueLimitMode torque_limit_mode,
+                       std::optional<Eigen::VectorXd> torque_limits, double enable_blend_time) {
+             ControllerSettings s;
+             s.law = law;
+             s.svd_threshold = svd_threshold;
+             s.singular_tolerance = singular_tolerance;
+             s.torque_limit_mode = torque_limit_mode;
+             if (torque_limits) s.torque_limits = *torque_limits;
+             s.enable_blend_time = enable_blend_time;
+             return s;
            }),
            py::arg("law") = ControlLaw::Decoupled, py::arg("svd_threshold") = 0.05,
            py::arg("singular_tolerance") = 1e-6,
+           py::arg("torque_limit_mode") = TorqueLimitMode::off,
+           py::arg("torque_limits") = py::none(), py::arg("enable_blend_time") = 0.5,
            "svd_threshold: epsilon of the truncated SVD (footnote 7: 0.05), proposed controller; "
-           "singular_tolerance: reciprocal condition number of Jbar, [13] baseline.")
+           "singular_tolerance: reciprocal condition number of Jbar, [13] baseline; "
+           "torque_limits=None: the model's effort limits.")
       .def_readwrite("law", &ControllerSettings::law)
       .def_readwrite("svd_threshold", &ControllerSettings::svd_threshold)
-      .def_readwrite("singular_tolerance", &ControllerSettings::singular_tolerance);
+      .def_readwrite("singular_tolerance", &ControllerSettings::singular_tolerance)
+      .def_readwrite("torque_limit_mode", &ControllerSettings::torque_limit_mode)
+      .def_readwrite("torque_limits", &ControllerSettings::torque_limits)
+      .def_readwrite("enable_blend_time", &ControllerSettings::enable_blend_time);
 
   py::class_<ControllerDiagnostics>(m, "ControllerDiagnostics",
                                     "What one step computed (a snapshot: copies).")
@@ -165,7 +205,14 @@ void bind_control(py::module_& m) {
       .def_readonly("ranks", &ControllerDiagnostics::ranks, "rank of each Jbar_i.")
       .def_readonly("smallest_retained", &ControllerDiagnostics::smallest_retained)
       .def_readonly("largest_discarded", &ControllerDiagnostics::largest_discarded)
-      .def_readonly("total_rank", &ControllerDiagnostics::total_rank);
+      .def_readonly("total_rank", &ControllerDiagnostics::total_rank)
+      .def_readonly("bound_switches", &ControllerDiagnostics::bound_switches,
+                    "Bound rows switched on or off in this step.")
+      .def_readonly("free_motion_evaluated", &ControllerDiagnostics::free_motion_evaluated,
+                    "The stack was also evaluated without its bound rows.")
+      .def_readonly("tau_unlimited", &ControllerDiagnostics::tau_unlimited,
+                    "tau of the law before the torque limits.")
+      .def_readonly("torque_limit", &ControllerDiagnostics::torque_limit);
 
   py::class_<StackDecomposition>(m, "StackDecomposition",
                                  "Jbar (m x n), Jbar^+ (n x m), Pi = Jbar Jbar^+ (m x m) and their "
@@ -300,7 +347,17 @@ void bind_control(py::module_& m) {
                              py::return_value_policy::reference_internal)
       .def_property_readonly("diagnostics", &TrackingController::diagnostics,
                              py::return_value_policy::copy, "The last step's quantities (a copy).")
-      .def_property_readonly("warnings", &TrackingController::warnings);
+      .def_property_readonly("warnings", &TrackingController::warnings)
+      .def("set_gains", &TrackingController::set_gains, py::arg("level"), py::arg("gains"),
+           "New gains of a stack level from the next step, checked as at construction.")
+      .def("set_enabled", &TrackingController::set_enabled, py::arg("level"), py::arg("enabled"),
+           "Switch a level off (J_i = 0) or on (its reference blends in from the current value).")
+      .def("enabled", &TrackingController::enabled, py::arg("level"))
+      .def_property_readonly(
+          "torque_limits", [](const TrackingController& c) { return c.torque_limiter().limits(); },
+          "tau_max per joint.")
+      .def_property_readonly("torque_limit_mode",
+                             [](const TrackingController& c) { return c.torque_limiter().mode(); });
 
   m.def("make_hierarchical_tracker", &make_hierarchical_tracker, py::arg("model"), py::arg("stack"),
         py::arg("settings") = ControllerSettings{},

@@ -5,6 +5,7 @@
 #include "bindings.hpp"
 #include "hitrack/model/kdl_model.hpp"
 #include "hitrack/model/native_model.hpp"
+#include "hitrack/model/payload.hpp"
 #include "hitrack/model/planar_arm.hpp"
 #include "hitrack/model/robot_model.hpp"
 
@@ -79,11 +80,42 @@ void bind_models(py::module_& m) {
       .def_readonly("jacobian_dot", &FrameKinematics::jacobian_dot,
                     "6 x n: the time derivative of the Jacobian along the current motion.");
 
+  py::class_<Payload>(m, "Payload",
+                      "Mass (kg), centre of mass (m) and inertia about it (kg m^2), "
+                      "in the frame it is attached to.")
+      .def(py::init([](double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& inertia) {
+             Payload p;
+             p.mass = mass;
+             p.com = com;
+             p.inertia_com = inertia;
+             return p;
+           }),
+           py::arg("mass") = 0.0, py::arg("com") = Eigen::Vector3d::Zero(),
+           py::arg("inertia_com") = Eigen::Matrix3d::Zero())
+      .def_readwrite("mass", &Payload::mass)
+      .def_readwrite("com", &Payload::com)
+      .def_readwrite("inertia_com", &Payload::inertia_com);
+  py::enum_<PayloadStatus>(m, "PayloadStatus")
+      .value("ok", PayloadStatus::ok)
+      .value("unsupported", PayloadStatus::unsupported)
+      .value("unknown_frame", PayloadStatus::unknown_frame)
+      .value("frame_not_on_moving_body", PayloadStatus::frame_not_on_moving_body)
+      .value("invalid_mass", PayloadStatus::invalid_mass)
+      .value("invalid_com", PayloadStatus::invalid_com)
+      .value("invalid_inertia", PayloadStatus::invalid_inertia);
+
   py::class_<RobotModel, std::shared_ptr<RobotModel>>(
       m, "RobotModel",
       "The dynamics (3) M(q) q'' + C(q, q') q' + g(q) = tau (with Mdot = C + C^T) and the "
       "kinematics of frames on the links. Call update(q, qd) before reading M, C, g or frames; "
       "the arrays returned are read-only views, overwritten by the next update.")
+      .def("set_payload", &RobotModel::set_payload, py::arg("frame_index"), py::arg("payload"),
+           "A payload rigidly on this frame from the next update (replaces an earlier one); "
+           "returns a PayloadStatus.")
+      .def("clear_payload", &RobotModel::clear_payload)
+      .def_property_readonly("payload", &RobotModel::payload)
+      .def_property_readonly("payload_frame", &RobotModel::payload_frame, "-1: none.")
+      .def_property_readonly("supports_payload", &RobotModel::supports_payload)
       .def_property_readonly("dof", &RobotModel::dof, "Number of joints n.")
       .def_property_readonly("backend", &RobotModel::backend, "'planar', 'native' or 'kdl'.")
       .def(

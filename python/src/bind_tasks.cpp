@@ -4,6 +4,7 @@
 
 #include "bindings.hpp"
 #include "hitrack/math/euler_angles.hpp"
+#include "hitrack/tasks/bound_task.hpp"
 #include "hitrack/tasks/circle_tasks.hpp"
 #include "hitrack/tasks/euler_task.hpp"
 #include "hitrack/tasks/gate_rules.hpp"
@@ -192,6 +193,64 @@ void bind_tasks(py::module_& m) {
                              py::return_value_policy::reference_internal)
       .def_property_readonly("desired_signal_reference", &GatedTask::desired_signal_reference)
       .def("reset_switch_record", &GatedTask::reset_switch_record);
+
+  py::class_<BoundSettings>(m, "BoundSettings",
+                            "The activation rule of a BoundTask's rows (docs/limits.md).")
+      .def(py::init<>())
+      .def_readwrite("stop_margin", &BoundSettings::stop_margin)
+      .def_readwrite("braking_acceleration", &BoundSettings::braking_acceleration)
+      .def_readwrite("release_acceleration", &BoundSettings::release_acceleration)
+      .def_readwrite("release_velocity", &BoundSettings::release_velocity)
+      .def_readwrite("min_braking_time", &BoundSettings::min_braking_time)
+      .def_readwrite("max_braking_time", &BoundSettings::max_braking_time);
+
+  py::class_<BoundTask, Task, std::shared_ptr<BoundTask>>(
+      m, "BoundTask",
+      "Bounds lower <= x <= upper on the rows of an inner task (copied), as an active set: an "
+      "inactive row has J = 0, an active one follows its own braking profile to the stop point. "
+      "Its StackEntry takes no reference.")
+      .def(py::init([](std::string name, const std::shared_ptr<Task>& inner, Eigen::VectorXd lower,
+                       Eigen::VectorXd upper, BoundSettings settings) {
+             if (!inner) throw py::value_error("BoundTask: inner must be a Task");
+             return std::make_shared<BoundTask>(std::move(name), owned_copy(inner),
+                                                std::move(lower), std::move(upper), settings);
+           }),
+           py::arg("name"), py::arg("inner"), py::arg("lower"), py::arg("upper"),
+           py::arg("settings") = BoundSettings{}, "lower/upper: -inf/inf where a row has none.")
+      .def_static(
+          "joint_limits",
+          [](std::string name, const RobotModel& model, std::vector<int> joints,
+             std::optional<Eigen::VectorXd> lower, std::optional<Eigen::VectorXd> upper,
+             BoundSettings settings) {
+            const int rows = static_cast<int>(joints.size());
+            Eigen::VectorXd lo(rows), hi(rows);
+            for (int a = 0; a < rows; ++a) {
+              if (joints[a] < 0 || joints[a] >= model.dof())
+                throw py::value_error("BoundTask.joint_limits: joint index out of range");
+              lo(a) = model.position_lower()(joints[a]);
+              hi(a) = model.position_upper()(joints[a]);
+            }
+            if (lower) lo = *lower;
+            if (upper) hi = *upper;
+            return std::make_shared<BoundTask>(
+                name, std::make_unique<JointTask>(name, model, joints), lo, hi, settings);
+          },
+          py::arg("name"), py::arg("model"), py::arg("joints"), py::arg("lower") = py::none(),
+          py::arg("upper") = py::none(), py::arg("settings") = BoundSettings{},
+          "Joint limits on these joints, at the model's (URDF) limits unless given.")
+      .def_property_readonly("lower", &BoundTask::lower)
+      .def_property_readonly("upper", &BoundTask::upper)
+      .def_property_readonly("settings", &BoundTask::settings)
+      .def("active", &BoundTask::active, py::arg("row"))
+      .def_property_readonly("active_count", &BoundTask::active_count)
+      .def_property_readonly("activations", &BoundTask::activations)
+      .def_property_readonly("releases", &BoundTask::releases)
+      .def_property_readonly("last_switch_time", &BoundTask::last_switch_time)
+      .def_property_readonly("margin", &BoundTask::margin,
+                             "Per row min(x - lower, upper - x) at the last update.")
+      .def_property_readonly("min_margin", &BoundTask::min_margin,
+                             "Smallest margin over all updates (negative: crossed).")
+      .def("reset_record", &BoundTask::reset_record);
 }
 
 }  // namespace hitrack::python

@@ -360,3 +360,65 @@ def test_the_readme_example_runs_and_tracks(root, capsys):
     completed, error = capsys.readouterr().out.split()
     # 2 s after q_d comes to rest, with K' = 100, D' = 5Λ (footnote 7)
     assert completed == "True" and float(error) < 1e-3
+
+
+def test_a_joint_limit_holds_in_a_python_loop_and_between_step_calls_work(root):
+    # iiwa: tool position mapped from a posture that takes A3 to 0.8 rad; a
+    # bound at 0.3 rad on top; torque scaling; gains and a task switched
+    # between steps
+    model = hitrack.NativeModel(str(root / "robots/iiwa14.urdf"), "base", "ee")
+    q0 = np.array([0.0, 0.67, 0.0, -1.46, 0.0, 1.0, 0.0])
+    q1 = q0.copy()
+    q1[2] = 0.8
+    qref = hitrack.WaypointTrajectory([0.0, 1.5, 3.0], [q0, q1, q0])
+    limit = hitrack.BoundTask.joint_limits("a3", model, [2], upper=np.array([0.3]))
+    tip = hitrack.PositionTask("tip", model, "ee", [0, 1, 2])
+    posture = hitrack.JointTask("q", model)
+    with pytest.raises(ValueError, match="own reference"):
+        hitrack.StackEntry(limit, qref)
+    stack = [hitrack.StackEntry(limit),
+             hitrack.StackEntry(tip, hitrack.TaskMappedReference(model, tip, qref)),
+             hitrack.StackEntry(posture, qref)]
+    settings = hitrack.ControllerSettings(torque_limit_mode=hitrack.TorqueLimitMode.scale,
+                                          torque_limits=np.full(7, 60.0))
+    controller = hitrack.make_hierarchical_tracker(model, stack, settings)
+    np.testing.assert_array_equal(controller.torque_limits, np.full(7, 60.0))
+    soft = hitrack.TaskGains.defaults(7)
+    soft.stiffness = 50.0 * np.eye(7)
+    assert controller.set_gains(2, soft) == hitrack.UpdateStatus.ok
+    assert controller.set_gains(2, hitrack.TaskGains.defaults(3)) == hitrack.UpdateStatus.wrong_size
+    plant = hitrack.ModelPlant(model)
+    plant.reset(q0, np.zeros(7))
+    largest_margin_loss, largest_tau, bound_steps = 0.0, 0.0, 0
+    for k in range(3001):
+        if k == 1000:
+            assert controller.set_enabled(1, False) == hitrack.UpdateStatus.ok
+        if k == 1100:
+            controller.set_enabled(1, True)
+        tau, status = controller.step(k * 1e-3, plant.q, plant.qd)
+        assert hitrack.usable(status)
+        largest_margin_loss = max(largest_margin_loss, plant.q[2] - 0.3)
+        largest_tau = max(largest_tau, np.abs(tau).max())
+        bound_steps += controller.diagnostics.free_motion_evaluated
+        plant.step(tau, 1e-3)
+    assert largest_margin_loss <= 0.0  # q3 never passed 0.3 rad
+    assert largest_tau <= 60.0 + 1e-9
+    assert bound_steps > 0
+    held = controller.stack[0].task
+    assert held.activations >= 1 and held.releases >= 1 and held.min_margin >= 0.0
+
+
+def test_a_payload_changes_the_inertia_and_clears_exactly(root):
+    model = hitrack.NativeModel(str(root / "robots/iiwa14.urdf"), "base", "ee")
+    q, qd = np.full(7, 0.3), np.full(7, 0.2)
+    model.update(q, qd)
+    nominal = model.inertia.copy()
+    payload = hitrack.Payload(2.0, np.array([0.0, 0.0, 0.05]), 1e-3 * np.eye(3))
+    assert model.set_payload(model.find_frame("ee"), payload) == hitrack.PayloadStatus.ok
+    model.update(q, qd)
+    assert np.abs(model.inertia - nominal).max() > 1e-3
+    bad = hitrack.Payload(-1.0)
+    assert model.set_payload(model.find_frame("ee"), bad) == hitrack.PayloadStatus.invalid_mass
+    model.clear_payload()
+    model.update(q, qd)
+    np.testing.assert_array_equal(model.inertia, nominal)
