@@ -16,6 +16,9 @@
 //                                   decomposition
 //   BM_TruncatedGramPinv/<m>         one per-task m×m eigenproblem + derivatives, for the
 //                                   hierarchy's split
+//   BM_ControlStep/fig6_joint_limits/{total,bound_active}
+//                                   fig6 with a bound on A3 over the whole run, and over
+//                                   2–5.5 s, where the bound row is active (two passes a step)
 //
 // The phases that need an untimed preparation per iteration (tasks,
 // task_updates, law) use manual timing (two steady_clock reads per
@@ -122,6 +125,35 @@ void control_step(benchmark::State& state, const std::string& scenario) {
     if (++k == r.t.size()) k = 0;
   }
   label(state, r);
+}
+
+// The steps of [t0, t1] only, the controller brought there by stepping the
+// recorded states before t0 untimed (so that a bound task's active set is
+// that of the run): for the stretch of fig6_joint_limits where the bound row
+// is active and every step also evaluates the free stack.
+void control_window(benchmark::State& state, const std::string& scenario, double t0, double t1) {
+  const Recorded& r = recorded(scenario);
+  auto controller = hitrack::make_controller(r.scenario);
+  Eigen::VectorXd tau(r.q.front().size());
+  std::size_t first = 0, last = 0;
+  while (first < r.t.size() && r.t[first] < t0) {
+    controller->step(r.t[first], r.q[first], r.qd[first], tau);
+    ++first;
+  }
+  last = first;
+  while (last < r.t.size() && r.t[last] <= t1) ++last;
+  std::size_t k = first;
+  long free_steps = 0, steps = 0;
+  for (auto _ : state) {
+    controller->step(r.t[k], r.q[k], r.qd[k], tau);
+    benchmark::DoNotOptimize(tau.data());
+    free_steps += controller->diagnostics().free_motion_evaluated;
+    ++steps;
+    if (++k == last) k = first;
+  }
+  label(state, r);
+  state.counters["free_pass_fraction"] =
+      steps > 0 ? static_cast<double>(free_steps) / static_cast<double>(steps) : 0.0;
 }
 
 void model_phase(benchmark::State& state, const std::string& scenario) {
@@ -281,6 +313,13 @@ const bool registered = [] {
   for (int m : {1, 3, 7})
     benchmark::RegisterBenchmark(("BM_TruncatedGramPinv/" + std::to_string(m)).c_str(), gram_pinv)
         ->Args({m});
+  // a joint limit inside the hierarchy (fig6 + a bound on A3): the whole run,
+  // and the stretch where the bound row is active (a second, free pass per step)
+  benchmark::RegisterBenchmark("BM_ControlStep/fig6_joint_limits/total",
+                               [](benchmark::State& st) { control_step(st, "fig6_joint_limits"); });
+  benchmark::RegisterBenchmark(
+      "BM_ControlStep/fig6_joint_limits/bound_active",
+      [](benchmark::State& st) { control_window(st, "fig6_joint_limits", 2.0, 5.5); });
   benchmark::RegisterBenchmark("BM_ControlStep/fig4c/total",
                                [](benchmark::State& st) { control_step(st, "fig4c"); });
   // the [13] baseline up to its singular stop (square stack, m = n = 2)

@@ -125,7 +125,10 @@ ScalingSetup make_setup(int n) {
                      TaskGains::defaults(task->dim())});
     s.dims.push_back(task->dim());
   }
-  s.controller = make_hierarchical_tracker(model, std::move(stack), {ControlLaw::Decoupled, 0.05});
+  ControllerSettings settings;  // the law (20), ε = 0.05
+  settings.law = ControlLaw::Decoupled;
+  settings.svd_threshold = 0.05;
+  s.controller = make_hierarchical_tracker(model, std::move(stack), settings);
 
   // recorded states and what the hierarchy sees at them
   const int m = s.controller->layout().total;
