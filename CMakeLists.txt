@@ -138,3 +138,7 @@ endif()
 if(HITRACK_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# ---------------------------------------------------------------- examples
+# examples/: the 1 kHz real-time loop (docs/realtime.md); built by default
+add_subdirectory(examples)

@@ -24,6 +24,9 @@ packages=(
 )
 case "${1:-}" in
   --test) packages+=(clang libclang-rt-14-dev clang-format doxygen
+                    # GoogleTest's sources, compiled with ThreadSanitizer
+                    # (scripts/tsan_streaming.sh)
+                    googletest
                     # the replay pages' browser tests (playwright-core drives it)
                     chromium
                     # the Python tests: pytest, data frames, Dask sweeps, YAML variants,

@@ -11,6 +11,8 @@
 #      pages (the pages are the same) and the long studies; with it, the
 #      libFuzzer targets replay their seeds and regression inputs and run
 #      briefly (ctest label fuzz)
+#      and the streaming test (a reference fed from another thread) built
+#      with ThreadSanitizer (scripts/tsan_streaming.sh)
 #   4. the API reference (doxygen, warnings as errors)
 # Build folders: ${BUILD_DIR:-build} and ${SANITIZE_BUILD_DIR:-build-sanitize}.
 # SKIP_SANITIZE=1 leaves out step 3 (for a quick local run).
@@ -47,6 +49,9 @@ if [[ ${SKIP_SANITIZE:-0} != 1 ]]; then
     LSAN_OPTIONS=suppressions=$root/tests/lsan.supp \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --output-on-failure -j"$jobs" -LE "allocation|package|study|web")
+  # the lock-free hand-over between threads, under ThreadSanitizer
+  stage "ThreadSanitizer: streaming test"
+  bash "$root/scripts/tsan_streaming.sh"
 fi
 
 stage "API reference (doxygen)"

@@ -46,6 +46,7 @@ set(HITRACK_CORE_SOURCES
   reference/ik_joint_trajectory.cpp
   reference/mapped_joint_trajectory.cpp
   reference/reference.cpp
+  reference/streamed_reference.cpp
   reference/task_mapped_reference.cpp
   reference/waypoint_trajectory.cpp
   control/hierarchy.cpp

@@ -16,6 +16,7 @@
 #include "hitrack/model/native_model.hpp"
 #include "hitrack/reference/ik_joint_trajectory.hpp"
 #include "hitrack/reference/mapped_joint_trajectory.hpp"
+#include "hitrack/reference/streamed_reference.hpp"
 #include "hitrack/reference/task_mapped_reference.hpp"
 #include "hitrack/reference/waypoint_trajectory.hpp"
 #include "hitrack/sim/model_plant.hpp"
@@ -403,6 +404,59 @@ TEST(Allocation, PayloadChangesBetweenStepsAllocateNothing) {
     EXPECT_GT(change, 1e-3) << "the payload took effect";
     EXPECT_EQ(model->inertia(), nominal) << "and was cleared";
   }
+}
+
+// Targets set at run time: a StreamedReference fed through its mailbox (in
+// this thread: the hand-over is the same code) and one set by the loop, with
+// the controller stepping on them, through fresh, extrapolated and stale samples.
+TEST(Allocation, StreamedReferencesAllocateNothing) {
+  const std::string urdf = std::string(HITRACK_SOURCE_DIR) + "/robots/iiwa14.urdf";
+  auto model = std::make_shared<NativeModel>(urdf, "base", "ee");
+  Eigen::VectorXd q0(7);
+  q0 << 0.0, 0.67, 0.0, -1.46, 0.0, 1.0, 0.0;
+  auto tip = std::make_shared<PositionTask>("tip", *model, "ee", std::vector<int>{0, 1, 2});
+  model->update(q0, Eigen::VectorXd::Zero(7));
+  tip->update(*model, 0.0);
+  const Eigen::Vector3d p0 = tip->value();
+  auto mailbox = std::make_shared<ReferenceMailbox>(3);
+  auto streamed = std::make_shared<StreamedReference>(mailbox, p0);
+  auto posture_target = std::make_shared<StreamedReference>(q0);
+  std::vector<StackEntry> stack{
+      {tip, streamed, TaskGains::defaults(3)},
+      {std::make_shared<JointTask>("q", *model), posture_target, TaskGains::defaults(7)}};
+  auto c = make_hierarchical_tracker(model, std::move(stack));
+  ModelPlant plant(*model, Integrator::Euler);
+  plant.reset(q0, Eigen::VectorXd::Zero(7));
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(7), posture = q0;
+  Eigen::Vector3d x, xd, xdd;
+  long allocations = 0;
+  int usable_steps = 0;
+  for (int k = 0; k < 1500; ++k) {
+    const double t = k * 1e-3;
+    {
+      Counting counting;
+      // a 100 Hz stream that stops after 1 s (then the reference goes stale)
+      if (k % 10 == 0 && k < 1000) {
+        x = p0 + 0.05 * Eigen::Vector3d(std::sin(t), 1.0 - std::cos(t), 0.0);
+        xd = 0.05 * Eigen::Vector3d(std::cos(t), std::sin(t), 0.0);
+        xdd = 0.05 * Eigen::Vector3d(-std::sin(t), std::cos(t), 0.0);
+        if (k % 20 == 0)
+          mailbox->publish(t, x, xd, xdd);
+        else
+          mailbox->publish(t, x);
+      }
+      posture(6) = q0(6) + 0.1 * std::sin(t);
+      posture_target->set(posture);
+      usable_steps += usable(c->step(t, plant.q(), plant.qd(), tau));
+      plant.step(tau, 1e-3);
+      allocations += g_allocations;
+    }
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(usable_steps, 1500);
+  EXPECT_EQ(streamed->samples_received(), 100u);
+  EXPECT_TRUE(streamed->stale());
+  EXPECT_GT(streamed->stale_evaluations(), 400u);
 }
 
 TEST(Allocation, TheCounterSeesAllocations) {
