@@ -8,7 +8,8 @@
 #      malloc and ASan's cannot both stand), the package test (an outside
 #      consumer without the sanitizer runtime), the Python module (the
 #      interpreter is not instrumented), the browser tests of the replay
-#      pages (the pages are the same) and the long studies; with it, the
+#      pages (the pages are the same), the long studies and the full
+#      closed-loop runs of test_limits_fig6 (label long); with it, the
 #      libFuzzer targets replay their seeds and regression inputs and run
 #      briefly (ctest label fuzz)
 #      and the streaming test (a reference fed from another thread) built
@@ -48,7 +49,7 @@ if [[ ${SKIP_SANITIZE:-0} != 1 ]]; then
   (cd "$sbuild" && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
     LSAN_OPTIONS=suppressions=$root/tests/lsan.supp \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --output-on-failure -j"$jobs" -LE "allocation|package|study|web")
+    ctest --output-on-failure -j"$jobs" -LE "allocation|package|study|long|web")
   # the lock-free hand-over between threads, under ThreadSanitizer
   stage "ThreadSanitizer: streaming test"
   bash "$root/scripts/tsan_streaming.sh"

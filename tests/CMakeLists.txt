@@ -32,7 +32,8 @@ endif()
 # ctest labels: "allocation" (the counting malloc cannot stand beside a
 # sanitizer's, so that test is not built in a sanitizer build), "package" (an
 # outside project built against the installed tree), "study" (long parameter
-# studies: Release run only), "unit" for the rest.
+# studies: Release run only), "long" (full closed-loop scenario runs that take
+# minutes under the sanitizers: Release run only), "unit" for the rest.
 foreach(src ${HITRACK_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   set(label unit)
@@ -42,6 +43,10 @@ foreach(src ${HITRACK_TEST_SOURCES})
     set(label study)
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE hitrack hitrack_study)
+  elseif(name STREQUAL "test_limits_fig6")
+    set(label long)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE hitrack)
   elseif(name STREQUAL "test_allocation")
     set(label allocation)
     add_executable(${name} ${src})

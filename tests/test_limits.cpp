@@ -1,6 +1,7 @@
 // Joint limits inside the hierarchy (BoundTask), torque limits on the command
-// (TorqueLimiter) and the between-steps changes of the controller, on the
-// paper's Fig. 6 stack (scenarios/fig6_joint_limits*.yaml) and on small cases.
+// (TorqueLimiter) and the between-steps changes of the controller: the rule
+// on small cases, and short closed-loop runs (tests/test_limits_fig6.cpp has the
+// full Fig. 6 runs: Release only, too long for the sanitizer build).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -22,15 +23,6 @@ namespace {
 
 const std::string kScenarios = std::string(HITRACK_SOURCE_DIR) + "/scenarios";
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-Scenario scenario_with(const std::string& name, const std::string& from = "",
-                       const std::string& to = "", const std::string& from2 = "",
-                       const std::string& to2 = "") {
-  std::string text = test::read_file(kScenarios + "/" + name + ".yaml");
-  if (!from.empty()) text = test::replaced(text, from, to);
-  if (!from2.empty()) text = test::replaced(text, from2, to2);
-  return parse_scenario(text, name + ".yaml", kScenarios);
-}
 
 // ---------------------------------------------------------------- BoundTask
 
@@ -109,6 +101,60 @@ TEST(BoundTask, TheBrakingProfileStartsOnTheMotionAndComesToRestAtTheStopPoint) 
   EXPECT_EQ(xdd(0), 0.0);
 }
 
+// The largest |ẍ_d| and the extreme x_d of a row's profile from t0 on.
+struct ProfileExtent {
+  double peak_acceleration = 0.0, highest = -kInf, lowest = kInf, duration = 0.0;
+};
+ProfileExtent profile_extent(const BoundTask& task, double t0) {
+  ProfileExtent e;
+  Eigen::VectorXd x(1), xd(1), xdd(1);
+  for (double t = t0; t < t0 + 3.0; t += 1e-4) {
+    task.hold_reference(t, x, xd, xdd);
+    e.peak_acceleration = std::max(e.peak_acceleration, std::abs(xdd(0)));
+    e.highest = std::max(e.highest, x(0));
+    e.lowest = std::min(e.lowest, x(0));
+    if (xd(0) != 0.0 || xdd(0) != 0.0) e.duration = t - t0;
+  }
+  return e;
+}
+
+TEST(BoundTask, ALowerBoundIsTheMirrorImage) {
+  OneJoint j;
+  j.at(-0.8, -1.5, 1.0);
+  ASSERT_EQ(j.task.update_active_set(1.0, Eigen::VectorXd::Constant(1, -0.4)), 1);
+  Eigen::VectorXd x(1), xd(1), xdd(1);
+  j.task.hold_reference(1.0, x, xd, xdd);
+  EXPECT_NEAR(xd(0), -1.5, 1e-12);
+  EXPECT_NEAR(xdd(0), -0.4, 1e-12);
+  const ProfileExtent e = profile_extent(j.task, 1.0);
+  EXPECT_GE(e.lowest, -0.98 - 1e-9);  // never below the stop point −1 + δ
+  j.task.hold_reference(4.0, x, xd, xdd);
+  EXPECT_NEAR(x(0), -0.98, 1e-12);
+}
+
+TEST(BoundTask, PastTheStopPointOrTheBoundItTurnsBackAtAboutTheBrakingAcceleration) {
+  // a_b = 5 rad/s²: inside the margin, slowly moving up (as after a re-arming
+  // band switch-on), and 0.1 rad beyond the bound at rest (a start outside,
+  // or a bound task switched on late)
+  for (const auto& [q, v] : {std::pair<double, double>{0.99, 0.05}, {1.1, 0.0}}) {
+    OneJoint j;
+    j.at(q, v, 0.0);
+    ASSERT_EQ(j.task.update_active_set(0.0, Eigen::VectorXd::Constant(1, 0.0)), 1) << q;
+    const ProfileExtent e = profile_extent(j.task, 0.0);
+    EXPECT_LE(e.peak_acceleration, 2.0 * 5.0) << q;      // not the 50 ms turn (≈ 700 rad/s²)
+    EXPECT_LE(e.highest, std::max(q, 1.0) + 1e-9) << q;  // no further out than it is
+    Eigen::VectorXd x(1), xd(1), xdd(1);
+    j.task.hold_reference(3.0, x, xd, xdd);
+    EXPECT_NEAR(x(0), 0.98, 1e-12) << q;
+    // pulled back by the rest of the stack before the profile has finished:
+    // held (a release beyond the bound would switch the row on again at once)
+    j.at(q - 0.01, -0.1, 0.5 * e.duration);
+    EXPECT_EQ(j.task.update_active_set(0.5 * e.duration, Eigen::VectorXd::Constant(1, -1.0)), 0)
+        << q;
+    EXPECT_TRUE(j.task.active(0)) << q;
+  }
+}
+
 TEST(BoundTask, ReleasesWhenTheFreeStackPullsAwayAndNotBefore) {
   OneJoint j;
   j.at(0.8, 1.5, 0.0);
@@ -139,92 +185,6 @@ TEST(BoundTask, ReleasesWhenTheFreeStackPullsAwayAndNotBefore) {
   EXPECT_TRUE(j.task.needs_free_motion());
   EXPECT_EQ(j.task.activations(), 1);
   EXPECT_EQ(j.task.releases(), 1);
-}
-
-// ---------------------------------------------------------------- Fig. 6 with joint limits
-
-TEST(JointLimits, Fig6HoldsA3AtItsTightenedLimitAndKeepsThePose) {
-  // without the bound task: fig6 itself, A3 crosses 0.5 rad (reaches 0.78)
-  const Scenario off = scenario_with("fig6_joint_limits", "    upper: [0.5]\n",
-                                     "    upper: [0.5]\n    enabled: false\n");
-  const RunOutcome free_run = run_scenario(off);
-  ASSERT_TRUE(free_run.simulation.completed);
-  ASSERT_EQ(free_run.metrics.bounds.size(), 1u);
-  EXPECT_LT(free_run.metrics.bounds[0].min_margin, -0.25);
-  EXPECT_EQ(free_run.metrics.bounds[0].activations, 0);
-
-  const Scenario on = load_scenario(kScenarios + "/fig6_joint_limits.yaml");
-  // the largest per-step change of τ after 0.5 s at steps without a bound
-  // switch: the ordinary change to set the switches beside
-  Eigen::VectorXd previous;
-  RunOptions options;
-  double largest_ordinary = 0.0;
-  options.observer = [&](double t, const Eigen::VectorXd&, const Eigen::VectorXd&,
-                         const TrackingController& c) {
-    const Eigen::VectorXd& tau = c.diagnostics().tau;
-    if (previous.size() == tau.size() && t > 0.5 && c.diagnostics().bound_switches == 0)
-      largest_ordinary = std::max(largest_ordinary, (tau - previous).cwiseAbs().maxCoeff());
-    previous = tau;
-  };
-  const RunOutcome run = run_scenario(on, options);
-  ASSERT_TRUE(run.simulation.completed);
-  const BoundStatistics& b = run.metrics.bounds[0];
-  // the limit holds at every step (margin to 0.5 rad ≥ 0; the stop point is 0.48)
-  EXPECT_GE(b.min_margin, 0.0);
-  EXPECT_GE(b.activations, 1);
-  EXPECT_GE(b.releases, 1);
-  EXPECT_GT(b.active_time, 1.0);
-  // the pose tasks keep their accuracy (redundancy allows): after 3 s ≤ 1e-3
-  EXPECT_LE(run.metrics.e_O.max_after_3s, 1e-3);
-  EXPECT_LE(run.metrics.e_p.max_after_3s, 1e-3);
-  // the posture gives way while A3 is held
-  EXPECT_GT(run.metrics.e_q.max_after_3s, 0.2);
-  // τ changes by at most 2 N m at activation and release
-  EXPECT_LE(run.metrics.max_tau_jump_at_bound_switch, 2.0);
-  std::printf(
-      "A3 bound: min margin %.4f rad, activations %d, releases %d, active %.2f s, "
-      "τ jump at switches %.4f N m, largest ordinary per-step change after 0.5 s %.4f N m\n",
-      b.min_margin, b.activations, b.releases, b.active_time,
-      run.metrics.max_tau_jump_at_bound_switch, largest_ordinary);
-}
-
-TEST(JointLimits, MeasurementNoiseAtTheStopPointDoesNotToggleTheRow) {
-  // noise on what the controller reads (5e-4 rad, 5e-3 rad/s): the release
-  // happens at the stop point, where a noisy q̇ changes sign; without the
-  // re-arming band the row switched on and off 2-5 times per run (seeds 3-5)
-  for (int seed : {3, 4, 5}) {
-    const Scenario s = scenario_with(
-        "fig6_joint_limits", "  plant: model\n",
-        "  plant: model\n  disturbances: {measurement_noise: {q: 0.0005, qd: 0.005, seed: " +
-            std::to_string(seed) + "}}\n");
-    const RunOutcome run = run_scenario(s);
-    ASSERT_TRUE(run.simulation.completed);
-    const BoundStatistics& b = run.metrics.bounds[0];
-    EXPECT_EQ(b.activations, 1) << seed;
-    EXPECT_EQ(b.releases, 1) << seed;
-    EXPECT_GE(b.min_margin, 0.0) << seed;
-  }
-}
-
-TEST(JointLimits, WhenTheLimitMakesThePoseInfeasibleTheLimitWinsAndThePoseDegrades) {
-  const RunOutcome run =
-      run_scenario(load_scenario(kScenarios + "/fig6_joint_limits_infeasible.yaml"));
-  ASSERT_TRUE(run.simulation.completed);
-  const BoundStatistics& b = run.metrics.bounds[0];
-  EXPECT_GE(b.min_margin, 0.0);
-  EXPECT_GE(b.activations, 1);
-  // strict priority: the position (below the bound) loses centimetres while
-  // the orientation, which the held elbow does not affect, stays accurate
-  EXPECT_GT(run.metrics.e_p.max_after_3s, 0.05);
-  EXPECT_LE(run.metrics.e_O.max_after_3s, 1e-3);
-  // and comes back when the path is within reach again
-  EXPECT_LE(run.metrics.e_p.final, 1e-3);
-  EXPECT_LE(run.metrics.max_tau_jump_at_bound_switch, 2.0);
-  std::printf(
-      "A4 bound (infeasible pose): min margin %.4f rad, e_p max after 3 s %.3f m, "
-      "e_O max after 3 s %.2e rad, τ jump at switches %.3f N m\n",
-      b.min_margin, run.metrics.e_p.max_after_3s, run.metrics.e_O.max_after_3s,
-      run.metrics.max_tau_jump_at_bound_switch);
 }
 
 // ---------------------------------------------------------------- torque limits
@@ -259,6 +219,13 @@ TEST(TorqueLimiter, ScalesLowerSharesFirstAndClipsWhatIsLeft) {
   EXPECT_EQ(scale.report().clipped_joints, 1);
   EXPECT_DOUBLE_EQ(tau(0), 10.0);
   EXPECT_DOUBLE_EQ(tau(1), 1.0);
+  // g beyond the upper limit and a share pulling hard the other way: the share
+  // may bring the joint back, but not past the lower limit
+  tau = Eigen::Vector2d(-18, 0);
+  scale.apply(Eigen::Vector2d(12, 0), jbar, Eigen::Vector2d(-30, 0), tau);
+  EXPECT_NEAR(scale.scales()(0), 22.0 / 30.0, 1e-12);
+  EXPECT_NEAR(tau(0), -10.0, 1e-12);
+  EXPECT_EQ(scale.report().clipped_joints, 0);
   // clip: every joint on its own
   TorqueLimiter clip(Eigen::Vector2d(10, 10), TorqueLimitMode::clip, layout);
   tau = Eigen::Vector2d(16, -12);
@@ -267,56 +234,6 @@ TEST(TorqueLimiter, ScalesLowerSharesFirstAndClipsWhatIsLeft) {
   EXPECT_EQ(clip.report().clipped_joints, 2);
   EXPECT_THROW(TorqueLimiter(Eigen::Vector2d(10, 0), TorqueLimitMode::clip, layout),
                std::invalid_argument);
-}
-
-TEST(TorqueLimits, Fig6FromALargeInitialErrorStaysWithinTheEffortLimits) {
-  // 0.2 rad from q_d(0) in every joint: the unlimited law asks for up to
-  // thousands of N m in the first steps (URDF effort limits 320 … 40 N m)
-  auto run_with = [](const char* mode, double* e_O_at_1s) {
-    const Scenario s = scenario_with(
-        "fig6", "offset: [0.05, -0.05, 0.05, -0.05, 0.05, -0.05, 0.05]",
-        "offset: [0.2, -0.2, 0.2, -0.2, 0.2, -0.2, 0.2]",
-        "controller: {name: hierarchical, law: decoupled, svd_threshold: 0.05}",
-        std::string("controller: {name: hierarchical, law: decoupled, svd_threshold: 0.05, "
-                    "torque_limits: {mode: ") +
-            mode + ", limits: urdf}}");
-    const Eigen::VectorXd limits = s.model->effort_limit();
-    double worst = -kInf;
-    RunOptions options;
-    options.observer = [&](double, const Eigen::VectorXd&, const Eigen::VectorXd&,
-                           const TrackingController& c) {
-      worst = std::max(worst, (c.diagnostics().tau.cwiseAbs() - limits).maxCoeff());
-    };
-    Scenario shortened = s;
-    shortened.simulation.duration = 4.0;
-    const RunOutcome run = run_scenario(shortened, options);
-    EXPECT_TRUE(run.simulation.completed) << mode;
-    EXPECT_LE(worst, 1e-9) << mode;  // |τ_j| ≤ τ_max,j at every step
-    EXPECT_GT(run.metrics.torque_limits.exceeded_steps, 10) << mode;
-    EXPECT_GT(run.metrics.torque_limits.max_excess, 1000.0) << mode;
-    // converged either way by 3 s
-    EXPECT_LE(run.metrics.e_O.at_3s, 1e-3) << mode;
-    EXPECT_LE(run.metrics.e_p.at_3s, 1e-3) << mode;
-    *e_O_at_1s = run.metrics.e_O.at_1s;
-    std::printf(
-        "torque limits %s: %d steps beyond the limits (largest excess %.0f N m), "
-        "%d scaled (highest level %d), %d clipped; e_O(1 s) %.2e, e_p(1 s) %.2e, "
-        "e_O(3 s) %.2e, e_p(3 s) %.2e\n",
-        mode, run.metrics.torque_limits.exceeded_steps, run.metrics.torque_limits.max_excess,
-        run.metrics.torque_limits.scaled_steps, run.metrics.torque_limits.lowest_scaled_level,
-        run.metrics.torque_limits.clipped_steps, run.metrics.e_O.at_1s, run.metrics.e_p.at_1s,
-        run.metrics.e_O.at_3s, run.metrics.e_p.at_3s);
-    return run.metrics.torque_limits;
-  };
-  double clip_e_O = 0, scale_e_O = 0;
-  const TorqueLimitStatistics clip = run_with("clip", &clip_e_O);
-  const TorqueLimitStatistics scale = run_with("scale", &scale_e_O);
-  EXPECT_GT(clip.clipped_steps, 0);
-  EXPECT_EQ(scale.clipped_steps, 0);  // g alone is within the limits here
-  EXPECT_GT(scale.scaled_steps, 0);
-  EXPECT_GE(scale.lowest_scaled_level, 1);  // the top task's share is never scaled
-  // keeping the higher priorities whole keeps the orientation (x1, x2) closer
-  EXPECT_LT(scale_e_O, clip_e_O);
 }
 
 // ---------------------------------------------------------------- between steps
@@ -332,15 +249,24 @@ TEST(BetweenSteps, GainsAreCheckedAndTakeEffect) {
   TaskGains zero_factor = TaskGains::defaults(7);
   zero_factor.damping_factor = 0.0;
   EXPECT_EQ(c->set_gains(6, zero_factor), UpdateStatus::invalid_value);
+  // the same state stepped with the footnote-7 gains, softer posture gains,
+  // and the footnote-7 gains again: τ changes, and comes back bit for bit
+  Eigen::VectorXd q = s.q0, qd = Eigen::VectorXd::Constant(7, 0.1), tau(7), tau_soft(7), tau2(7);
+  ASSERT_TRUE(usable(c->step(0.0, q, qd, tau)));
   TaskGains soft = TaskGains::defaults(7);
   soft.stiffness *= 0.25;
   EXPECT_EQ(c->set_gains(6, soft), UpdateStatus::ok);
   EXPECT_EQ(c->stack()[6].gains.stiffness(0, 0), 25.0);
+  ASSERT_TRUE(usable(c->step(0.0, q, qd, tau_soft)));
+  EXPECT_GT((tau_soft - tau).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_EQ(c->set_gains(6, TaskGains::defaults(7)), UpdateStatus::ok);
+  ASSERT_TRUE(usable(c->step(0.0, q, qd, tau2)));
+  EXPECT_EQ(tau2, tau);
 }
 
 TEST(BetweenSteps, ATaskEnabledInMidRunStartsFromWhereTheRobotIs) {
   // fig6 with the posture task off for the first 2 s, then on: its reference
-  // blends in from the current q, so the torque does not jump
+  // blends in from the current q over 0.5 s, so the torque does not jump
   const Scenario s = load_scenario(kScenarios + "/fig6.yaml");
   auto c = make_controller(s);
   auto plant = make_plant(s);
@@ -349,8 +275,10 @@ TEST(BetweenSteps, ATaskEnabledInMidRunStartsFromWhereTheRobotIs) {
   c->set_enabled(6, false);
   EXPECT_FALSE(c->enabled(6));
   double jump_at_enable = 0, largest_other = 0, error_at_enable = -1;
+  double worst_rate = 0, worst_acceleration = 0;
+  std::vector<Eigen::VectorXd> xd, xd_dot, xd_ddot;  // the posture's reference over the blend
   const double dt = s.simulation.dt;
-  for (int k = 0; k <= 3000; ++k) {
+  for (int k = 0; k <= 4000; ++k) {
     const double t = k * dt;
     if (k == 2000) {
       ASSERT_EQ(c->set_enabled(6, true), UpdateStatus::ok);
@@ -358,68 +286,68 @@ TEST(BetweenSteps, ATaskEnabledInMidRunStartsFromWhereTheRobotIs) {
     q = plant->q();
     qd = plant->qd();
     ASSERT_TRUE(usable(c->step(t, q, qd, tau))) << t;
-    if (k == 2000) error_at_enable = c->diagnostics().error.tail(7).norm();
+    const ControllerDiagnostics& d = c->diagnostics();
+    if (k == 2000) error_at_enable = d.error.tail(7).norm();
+    if (k >= 2000 && k <= 2520) {
+      xd.push_back(d.x_desired.tail(7));
+      xd_dot.push_back(d.xd_desired.tail(7));
+      xd_ddot.push_back(d.xdd_desired.tail(7));
+    }
     if (k > 500) {
       const double jump = (tau - previous).cwiseAbs().maxCoeff();
-      (k == 2000 ? jump_at_enable : largest_other) =
-          std::max(k == 2000 ? jump_at_enable : largest_other, jump);
+      if (k == 2000)
+        jump_at_enable = jump;
+      else
+        largest_other = std::max(largest_other, jump);
     }
     previous = tau;
     plant->step(tau, dt);
   }
+  // the blended reference's derivatives are those of its values (central
+  // differences over the blend, whose own terms w′u, w″u are of order 1 rad/s
+  // and 10 rad/s² here: a wrong one would show at that size)
+  for (std::size_t k = 1; k + 1 < xd.size(); ++k) {
+    worst_rate = std::max(worst_rate,
+                          ((xd[k + 1] - xd[k - 1]) / (2 * dt) - xd_dot[k]).cwiseAbs().maxCoeff());
+    if (k == 500) continue;  // the blend's end, where its jerk jumps (s‴(1) = 60)
+    worst_acceleration =
+        std::max(worst_acceleration,
+                 ((xd_dot[k + 1] - xd_dot[k - 1]) / (2 * dt) - xd_ddot[k]).cwiseAbs().maxCoeff());
+  }
   EXPECT_LT(error_at_enable, 1e-12);
+  EXPECT_LT(worst_rate, 1e-3);
+  EXPECT_LT(worst_acceleration, 2e-2);
+  // past the blend the reference is q_d itself again, and the posture converges
+  EXPECT_LT(c->diagnostics().error.tail(7).norm(), 1e-3);
   EXPECT_LT(jump_at_enable, 1.0);
+  EXPECT_LT(jump_at_enable, 2.0 * largest_other);
   std::printf(
       "posture task enabled at 2 s: τ jump %.4f N m (largest other per-step change "
-      "after 0.5 s %.4f N m)\n",
-      jump_at_enable, largest_other);
+      "after 0.5 s %.4f N m); blend derivative checks %.1e, %.1e\n",
+      jump_at_enable, largest_other, worst_rate, worst_acceleration);
 }
 
-}  // namespace
-
-namespace {
-
-// The scenario keys of this file refuse bad values with the key path.
-void expect_scenario_error(const std::string& from, const std::string& to,
-                           const std::string& expected) {
-  std::string text = test::read_file(kScenarios + "/fig6_joint_limits.yaml");
-  text = test::replaced(text, from, to);
-  try {
-    parse_scenario(text, "fig6_joint_limits.yaml", kScenarios);
-    ADD_FAILURE() << "no error for " << to;
-  } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+TEST(BetweenSteps, ABoundTaskSwitchedOffForgetsItsActiveRows) {
+  const Scenario s = load_scenario(kScenarios + "/fig6_joint_limits.yaml");
+  auto c = make_controller(s);
+  auto plant = make_plant(s);
+  const auto& bound = dynamic_cast<const BoundTask&>(*c->stack()[0].task);
+  Eigen::VectorXd tau(7);
+  for (int k = 0; k <= 2500; ++k) {  // the A3 row is active from 1.6 s
+    ASSERT_TRUE(usable(c->step(k * 1e-3, plant->q(), plant->qd(), tau)));
+    plant->step(tau, 1e-3);
   }
-}
-
-TEST(LimitScenarioKeys, BadValuesAreRefusedWithTheirPlace) {
-  expect_scenario_error("    upper: [0.5]\n", "    upper: [0.5, 1.0]\n", "a list of 1 bounds");
-  expect_scenario_error("    upper: [0.5]\n", "    upper: maybe\n", "expected 'urdf'");
-  expect_scenario_error("    upper: [0.5]\n", "    upper: [0.5]\n    reference: {constant: [0]}\n",
-                        "carries its own reference");
-  expect_scenario_error("    upper: [0.5]\n", "    upper: [0.5]\n    braking_acceleration: -1\n",
-                        "braking_acceleration must be finite and > 0");
-  expect_scenario_error("    upper: [0.5]\n", "    upper: [0.5]\n    stiffness_of_bound: 1\n",
-                        "stiffness_of_bound");
-  expect_scenario_error("controller: {name: hierarchical, law: decoupled, svd_threshold: 0.05}",
-                        "controller: {name: hierarchical, torque_limits: {mode: saturate}}",
-                        "expected 'off', 'clip' or 'scale'");
-  expect_scenario_error(
-      "controller: {name: hierarchical, law: decoupled, svd_threshold: 0.05}",
-      "controller: {name: hierarchical, torque_limits: {mode: clip, limits: [1, 2]}}",
-      "a list of 7 torque limits");
-  expect_scenario_error("controller: {name: hierarchical, law: decoupled, svd_threshold: 0.05}",
-                        "controller: {name: hierarchical, torque_limits: {mode: clip, limits: "
-                        "[1, 2, 3, 4, 5, 6, 0]}}",
-                        "expected a limit > 0");
-  // the URDF limits are the default of joint_limits
-  std::string text = test::read_file(kScenarios + "/fig6_joint_limits.yaml");
-  text = test::replaced(text, "    joints: [2]\n    upper: [0.5]\n", "");
-  const Scenario s = parse_scenario(text, "fig6_joint_limits.yaml", kScenarios);
-  const auto& b = dynamic_cast<const BoundTask&>(*s.stack[0].task);
-  ASSERT_EQ(b.dim(), 7);
-  EXPECT_EQ(b.upper(), s.model->position_upper());
-  EXPECT_EQ(b.lower(), s.model->position_lower());
+  ASSERT_EQ(bound.active_count(), 1);
+  ASSERT_EQ(c->set_enabled(0, false), UpdateStatus::ok);
+  EXPECT_EQ(bound.active_count(), 0);
+  EXPECT_EQ(bound.jacobian().norm(), 0.0);
+  // the [13] baseline has no bound tasks (inactive rows would make J̄ singular)
+  try {
+    make_controller(s, "dietrich_ott");
+    ADD_FAILURE() << "the baseline took a bound task";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a bound task"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

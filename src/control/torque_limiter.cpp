@@ -60,8 +60,11 @@ const TorqueLimitReport& TorqueLimiter::apply(const Eigen::VectorXd& g, const Ei
       for (int j = 0; j < n; ++j) {
         const double c = share_(j);
         if (c == 0.0) continue;
-        const double room = std::max(limits_(j), std::abs(base_(j)));
-        const double edge = c > 0.0 ? room - base_(j) : -room - base_(j);  // base + s c = ±room
+        // the edges the share may reach: the limits, or where base already
+        // is if it is beyond one (it may only come back from there)
+        const double upper = std::max(limits_(j), base_(j)),
+                     lower = std::min(-limits_(j), base_(j));
+        const double edge = c > 0.0 ? upper - base_(j) : lower - base_(j);  // base + s c = edge
         s = std::min(s, std::max(0.0, edge / c));
       }
       scales_(i) = s;

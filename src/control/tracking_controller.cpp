@@ -7,6 +7,7 @@
 #include "hitrack/common/enum_names.hpp"
 #include "hitrack/control/controller.hpp"
 #include "hitrack/control/hierarchy.hpp"
+#include "hitrack/math/smooth_step.hpp"
 #include "hitrack/tasks/bound_task.hpp"
 
 namespace hitrack {
@@ -43,10 +44,21 @@ TaskGains TaskGains::defaults(int dim) {
 
 namespace {
 
+// Symmetric (to round-off) and positive definite, through `llt`, sized for A
+// beforehand (so that set_gains() checks without allocating).
+bool spd_in_place(const Eigen::MatrixXd& A, Eigen::LLT<Eigen::MatrixXd>& llt) {
+  if (!A.allFinite()) return false;
+  const double scale = A.cwiseAbs().maxCoeff();
+  for (int r = 0; r < A.rows(); ++r)
+    for (int c = 0; c < r; ++c)
+      if (std::abs(A(r, c) - A(c, r)) > 1e-12 * scale) return false;
+  llt.compute(A);
+  return llt.info() == Eigen::Success;
+}
+
 bool positive_definite(const Eigen::MatrixXd& A) {
-  if (!A.allFinite() || !A.isApprox(A.transpose(), 1e-12)) return false;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A, Eigen::EigenvaluesOnly);
-  return es.eigenvalues().minCoeff() > 0.0;
+  Eigen::LLT<Eigen::MatrixXd> llt(A.rows());
+  return spd_in_place(A, llt);
 }
 
 std::vector<int> dims_of(const std::vector<StackEntry>& stack) {
@@ -177,6 +189,10 @@ StepStatus TrackingController::step(double t, const Eigen::Ref<const Eigen::Vect
     tau = tau_last_;
     return s;
   };
+  // this step's own reports (a step that stops early has none)
+  diag_.bound_switches = 0;
+  diag_.free_motion_evaluated = false;
+  diag_.torque_limit = TorqueLimitReport{};
   if (!q.allFinite() || !qd.allFinite() || !std::isfinite(t))
     return finish(StepStatus::non_finite_input);
 
@@ -217,8 +233,6 @@ StepStatus TrackingController::step(double t, const Eigen::Ref<const Eigen::Vect
   // tasks → decomposition (Ṁ = C + Cᵀ)
   nn_ = model_->coriolis();
   nn_ += model_->coriolis().transpose();
-  diag_.bound_switches = 0;
-  diag_.free_motion_evaluated = false;
   if (has_bounds_) evaluate_free_motion(t);
   const bool exists = decomposition_->compute(model_->inertia(), nn_, J_, Jdot_);
   const StackDecomposition& d = decomposition_->result();
@@ -279,7 +293,8 @@ void TrackingController::evaluate_free_motion(double t) {
 }
 
 // δ(t) = w(τ) (δ₀ + δ̇₀ (t − t_e)) added to the reference of a level switched
-// on (set_enabled()), with w = 1 − 10τ³ + 15τ⁴ − 6τ⁵: w(0) = 1, w′(0) = w″(0) = 0,
+// on (set_enabled()), with w = 1 − s(τ), s the smooth step 10τ³ − 15τ⁴ + 6τ⁵:
+// w(0) = 1, w′(0) = w″(0) = 0,
 // so δ(t_e) = δ₀, δ̇(t_e) = δ̇₀, and w(1) = w′(1) = w″(1) = 0.
 void TrackingController::apply_enable_blend(int i, double t) {
   LevelState& level = levels_[i];
@@ -301,10 +316,8 @@ void TrackingController::apply_enable_blend(int i, double t) {
     level.blending = false;
     return;
   }
-  const double t2 = tau * tau, t3 = t2 * tau;
-  const double w = 1.0 - 10.0 * t3 + 15.0 * t3 * tau - 6.0 * t3 * t2;
-  const double w1 = (-30.0 * t2 + 60.0 * t3 - 30.0 * t3 * tau) / T;
-  const double w2 = (-60.0 * tau + 180.0 * t2 - 120.0 * t3) / (T * T);
+  const SmoothStep step = smooth_step(tau);  // w = 1 − s(τ)
+  const double w = 1.0 - step.s, w1 = -step.ds / T, w2 = -step.dds / (T * T);
   const double elapsed = t - level.blend_start;
   for (int a = 0; a < mi; ++a) {
     const double u = offset(a) + rate(a) * elapsed;
@@ -313,19 +326,6 @@ void TrackingController::apply_enable_blend(int i, double t) {
     xd_ddot(a) += w2 * u + 2.0 * w1 * rate(a);
   }
 }
-
-namespace {
-// symmetric (to round-off) and positive definite, with a preallocated LLT
-bool spd_in_place(const Eigen::MatrixXd& A, Eigen::LLT<Eigen::MatrixXd>& llt) {
-  if (!A.allFinite()) return false;
-  const double scale = A.cwiseAbs().maxCoeff();
-  for (int r = 0; r < A.rows(); ++r)
-    for (int c = 0; c < r; ++c)
-      if (std::abs(A(r, c) - A(c, r)) > 1e-12 * scale) return false;
-  llt.compute(A);
-  return llt.info() == Eigen::Success;
-}
-}  // namespace
 
 UpdateStatus TrackingController::set_gains(int level, const TaskGains& gains) {
   if (level < 0 || level >= static_cast<int>(stack_.size())) return UpdateStatus::invalid_level;
@@ -353,9 +353,12 @@ UpdateStatus TrackingController::set_gains(int level, const TaskGains& gains) {
 UpdateStatus TrackingController::set_enabled(int level, bool on) {
   if (level < 0 || level >= static_cast<int>(stack_.size())) return UpdateStatus::invalid_level;
   LevelState& s = levels_[level];
-  if (on && !s.enabled)
-    s.start_pending = !bound_tasks_[level];  // a bound task's reference is its own
-  if (!on) s.start_pending = s.blending = false;
+  // a bound task's reference is its own: it needs no blend, and starts afresh
+  if (on && !s.enabled) s.start_pending = !bound_tasks_[level];
+  if (!on) {
+    s.start_pending = s.blending = false;
+    if (bound_tasks_[level]) bound_tasks_[level]->reset_active_set();
+  }
   s.enabled = on;
   return UpdateStatus::ok;
 }
@@ -408,6 +411,12 @@ std::unique_ptr<TrackingController> make_hierarchical_tracker(std::shared_ptr<Ro
 std::unique_ptr<TrackingController> make_inverse_tracker(std::shared_ptr<RobotModel> model,
                                                          std::vector<StackEntry> stack,
                                                          const ControllerSettings& settings) {
+  // [13] inverts J̄: an inactive bound row (J_a = 0) would make it singular
+  for (const StackEntry& e : stack)
+    if (e.task && dynamic_cast<const BoundTask*>(e.task.get()))
+      throw std::invalid_argument("make_inverse_tracker: task '" + e.task->name() +
+                                  "' is a bound task; the [13] baseline inverts the extended "
+                                  "Jacobian, which its inactive rows (J = 0) make singular");
   return make_tracker<InverseExtendedJacobian>("make_inverse_tracker", "dietrich_ott",
                                                std::move(model), std::move(stack), settings,
                                                &ControllerSettings::singular_tolerance);

@@ -14,17 +14,11 @@ TrackingLaw::TrackingLaw(int dof, StackLayout layout, const std::vector<LawGains
   const int m = layout_.total, n = dof;
   Kp_.setZero(m, m);
   Dp_fixed_.setZero(m, m);
+  damping_factor_.assign(layout_.count(), 0.0);
+  feedback_bound_.assign(layout_.count(), std::numeric_limits<double>::infinity());
   for (int i = 0; i < layout_.count(); ++i) {
-    const int o = layout_.offsets[i], mi = layout_.dims[i];
     const LawGains& g = gains.at(i);
-    Kp_.block(o, o, mi, mi) = g.stiffness;
-    feedback_bound_.push_back(g.max_feedback_velocity);
-    if (g.damping.size() == 0) {
-      damping_factor_.push_back(g.damping_factor);
-    } else {
-      damping_factor_.push_back(0.0);
-      Dp_fixed_.block(o, o, mi, mi) = g.damping;
-    }
+    set_gains(i, g.stiffness, g.damping, g.damping_factor, g.max_feedback_velocity);
   }
   for (Eigen::VectorXd* v : {&w_, &wdot_, &xtilde_dot_, &vr_dot_, &f_, &a_, &b_, &k_, &k_dot_})
     v->setZero(m);

@@ -294,7 +294,7 @@ std::string summary_json(const Scenario& scenario, const RunOutcome& outcome) {
   limits["clipped_steps"] = tl.clipped_steps;
   limits["max_excess"] = tl.max_excess;
   limits["max_abs_tau"] = tl.max_abs_tau;
-  limits["highest_scaled_level"] = tl.lowest_scaled_level;
+  limits["highest_scaled_level"] = tl.highest_scaled_level;
   j["torque_limits"] = limits;
   json margin;
   margin["min"] = number_or_null(m.min_joint_limit_margin);

@@ -161,8 +161,8 @@ void RunMetricsTracker::observe(double t, const Eigen::VectorXd& q,
   }
   if (d.torque_limit.first_scaled_level >= 0) {
     ++tl.scaled_steps;
-    if (tl.lowest_scaled_level < 0 || d.torque_limit.first_scaled_level < tl.lowest_scaled_level)
-      tl.lowest_scaled_level = d.torque_limit.first_scaled_level;
+    if (tl.highest_scaled_level < 0 || d.torque_limit.first_scaled_level < tl.highest_scaled_level)
+      tl.highest_scaled_level = d.torque_limit.first_scaled_level;
   }
   if (d.torque_limit.clipped_joints > 0) ++tl.clipped_steps;
   if (tau.size() > 0) tl.max_abs_tau = std::max(tl.max_abs_tau, tau.cwiseAbs().maxCoeff());

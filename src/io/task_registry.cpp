@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "hitrack/tasks/bound_task.hpp"
 #include "hitrack/tasks/circle_tasks.hpp"
@@ -204,47 +205,40 @@ std::unique_ptr<Task> build_gated(const std::string& name, const YamlValue& para
   });
 }
 
-// The activation rule's parameters (BoundSettings), each optional.
-const std::vector<std::string> kBoundSettingKeys{"stop_margin",          "braking_acceleration",
-                                                 "release_acceleration", "release_velocity",
-                                                 "min_braking_time",     "max_braking_time"};
+// The activation rule's parameters (BoundSettings), each optional: the keys
+// and the fields they set, in one table.
+constexpr std::pair<const char*, double BoundSettings::*> kBoundSettingFields[] = {
+    {"stop_margin", &BoundSettings::stop_margin},
+    {"braking_acceleration", &BoundSettings::braking_acceleration},
+    {"release_acceleration", &BoundSettings::release_acceleration},
+    {"release_velocity", &BoundSettings::release_velocity},
+    {"min_braking_time", &BoundSettings::min_braking_time},
+    {"max_braking_time", &BoundSettings::max_braking_time}};
 
 BoundSettings read_bound_settings(const YamlValue& params) {
   BoundSettings s;
-  const std::pair<const char*, double*> fields[] = {
-      {"stop_margin", &s.stop_margin},
-      {"braking_acceleration", &s.braking_acceleration},
-      {"release_acceleration", &s.release_acceleration},
-      {"release_velocity", &s.release_velocity},
-      {"min_braking_time", &s.min_braking_time},
-      {"max_braking_time", &s.max_braking_time}};
-  for (const auto& [key, field] : fields)
-    if (auto v = params.find(key)) *field = v->number();
+  for (const auto& [key, field] : kBoundSettingFields)
+    if (auto v = params.find(key)) s.*field = v->number();
   return s;
 }
 
-// `lower` / `upper`: a list (.inf / -.inf: none), or `urdf` for the model's
-// joint limits at the given joints (joint_limits only, the default there).
+// `lower` / `upper`: a list (.inf / -.inf: none), or, for joint limits (where
+// `joints` is given), `urdf` (the default): the model's limits of those joints.
 Eigen::VectorXd read_bounds(const YamlValue& params, const char* key, int rows,
                             const std::vector<int>* joints, const Eigen::VectorXd& urdf) {
   auto v = params.find(key);
-  if (!v) {
-    if (!joints)
-      params.fail(std::string("expected '") + key + "' (a list of " + std::to_string(rows) +
-                  " numbers, .inf for none)");
-    Eigen::VectorXd b(rows);
-    for (int a = 0; a < rows; ++a) b(a) = urdf((*joints)[a]);
-    return b;
-  }
-  if (joints && !v->is_sequence()) {
-    if (v->text() != "urdf")
-      v->fail("expected 'urdf' or a list of " + std::to_string(rows) + " numbers");
-    Eigen::VectorXd b(rows);
+  const bool from_urdf = joints && (!v || !v->is_sequence());
+  if (!v && !joints)
+    params.fail(std::string("expected '") + key + "' (a list of " + std::to_string(rows) +
+                " numbers, .inf for none)");
+  if (v && from_urdf && v->text() != "urdf")
+    v->fail("expected 'urdf' or a list of " + std::to_string(rows) + " numbers");
+  Eigen::VectorXd b(rows);
+  if (from_urdf) {
     for (int a = 0; a < rows; ++a) b(a) = urdf((*joints)[a]);
     return b;
   }
   v->require_sequence(rows, "a list of " + std::to_string(rows) + " bounds (.inf for none)");
-  Eigen::VectorXd b(rows);
   for (int a = 0; a < rows; ++a) b(a) = v->element(a).number_or_infinity();
   return b;
 }
@@ -284,7 +278,7 @@ std::unique_ptr<Task> build_joint_limits(const std::string& name, const YamlValu
 }
 
 std::vector<std::string> with_bound_settings(std::vector<std::string> keys) {
-  keys.insert(keys.end(), kBoundSettingKeys.begin(), kBoundSettingKeys.end());
+  for (const auto& field : kBoundSettingFields) keys.push_back(field.first);
   return keys;
 }
 

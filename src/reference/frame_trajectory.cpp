@@ -1,5 +1,7 @@
 #include "hitrack/reference/frame_trajectory.hpp"
 
+#include "hitrack/math/smooth_step.hpp"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -7,22 +9,6 @@
 namespace hitrack {
 
 namespace {
-
-// s(u) = 10u³ − 15u⁴ + 6u⁵ and its first two derivatives in u, clamped to [0, 1].
-void quintic(double u, double& s, double& ds, double& dds) {
-  if (u <= 0.0) {
-    s = ds = dds = 0.0;
-    return;
-  }
-  if (u >= 1.0) {
-    s = 1.0;
-    ds = dds = 0.0;
-    return;
-  }
-  s = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
-  ds = 30.0 * u * u * (1.0 - u) * (1.0 - u);
-  dds = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u);
-}
 
 bool is_rotation(const Eigen::Matrix3d& r) {
   return r.allFinite() && (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-9 &&
@@ -90,11 +76,10 @@ void FrameTrajectory::circle_angle(double t, double& theta, double& theta_dot,
   if (c.ramp > 0.0 && elapsed < c.ramp) {
     // θ̇ = ω s(u); θ = θ₀ + ω T_r S(u) with S = ∫s = 2.5u⁴ − 3u⁵ + u⁶
     const double u = elapsed / c.ramp;
-    double s, ds, dds;
-    quintic(u, s, ds, dds);
+    const SmoothStep step = smooth_step(u);
     theta = c.start_angle + c.angular_speed * c.ramp * u * u * u * u * (2.5 + u * (-3.0 + u));
-    theta_dot = c.angular_speed * s;
-    theta_ddot = c.angular_speed * ds / c.ramp;
+    theta_dot = c.angular_speed * step.s;
+    theta_ddot = c.angular_speed * step.ds / c.ramp;
     return;
   }
   // after the ramp (∫₀¹ s = 1/2)
@@ -108,11 +93,11 @@ void FrameTrajectory::evaluate(double t, FrameSample& out) const {
   Eigen::Vector3d omega = Eigen::Vector3d::Zero(), omega_dot = Eigen::Vector3d::Zero();
   for (const AxisRotation& r : rotations_) {
     const double T = r.end - r.start;
-    double s, ds, dds;
-    quintic((t - r.start) / T, s, ds, dds);
+    const SmoothStep step = smooth_step((t - r.start) / T);
+    const double s = step.s;
     const Eigen::Vector3d axis = r.axis.normalized();
     const Eigen::Vector3d world_axis = W * axis;
-    const double rate = r.angle * ds / T, acceleration = r.angle * dds / (T * T);
+    const double rate = r.angle * step.ds / T, acceleration = r.angle * step.dds / (T * T);
     omega_dot += world_axis * acceleration + omega.cross(world_axis) * rate;
     omega += world_axis * rate;
     W = W * Eigen::AngleAxisd(r.angle * s, axis).toRotationMatrix();

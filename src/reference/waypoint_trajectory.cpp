@@ -1,5 +1,7 @@
 #include "hitrack/reference/waypoint_trajectory.hpp"
 
+#include "hitrack/math/smooth_step.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -52,9 +54,10 @@ void WaypointTrajectory::evaluate(double t, Eigen::Ref<Eigen::VectorXd> x,
   const double T = times_[k + 1] - times_[k];
   const double u = (t - times_[k]) / T;
   // s(u) = 10u³ − 15u⁴ + 6u⁵ and its derivatives with respect to t
-  const double s = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
-  const double ds = 30.0 * u * u * (1.0 - u) * (1.0 - u) / T;
-  const double dds = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (T * T);
+  const SmoothStep step = smooth_step(u);
+  const double s = step.s;
+  const double ds = step.ds / T;
+  const double dds = step.dds / (T * T);
   const auto delta = waypoints_[k + 1] - waypoints_[k];
   x = waypoints_[k] + s * delta;
   xd = ds * delta;

@@ -114,6 +114,12 @@ int BoundTask::active_count() const {
   return k;
 }
 
+void BoundTask::reset_active_set() {
+  for (Row& r : rows_) r = Row{};
+  needs_free_motion_ = false;
+  write_rows();
+}
+
 void BoundTask::reset_record() {
   activations_ = releases_ = 0;
   last_switch_time_ = std::numeric_limits<double>::quiet_NaN();
@@ -167,17 +173,30 @@ void BoundTask::activate(int a, double t, double acceleration) {
   r.side = upper_side ? 1 : -1;
   const double target =
       upper_side ? upper_(a) - settings_.stop_margin : lower_(a) + settings_.stop_margin;
-  // mirror to an approach from below: y = side·x, target y1 > y0 while braking
+  // mirror to an approach from below: y = side·x, target y1 (the stop point)
+  // and the bound y_b = y1 + δ above
   const double y0 = r.side * x, vy = r.side * v, ay = r.side * acceleration, y1 = r.side * target;
-  double T = settings_.max_braking_time;
-  if (vy > 0.0 && y1 > y0) T = std::min(T, 2.0 * (y1 - y0) / vy);
-  T = std::max(T, settings_.min_braking_time);
+  const double y_bound = y1 + settings_.stop_margin;
+  double T, ceiling;
+  if (vy > 0.0 && y1 > y0) {
+    // braking before the stop point: the time a linear slow-down would take,
+    // shortened while the profile (still accelerating) would pass the stop point
+    T = 2.0 * (y1 - y0) / vy;
+    ceiling = y1;
+  } else {
+    // at or past the stop point (switched on inside the margin, past the
+    // bound, or at rest): turn back at about a_b, a rest-to-rest quintic's
+    // peak acceleration being 5.77 Δ/T², plus the time to stop ẋ at a_b;
+    // shortened only while the profile would pass the bound
+    T = std::sqrt(5.78 * std::abs(y1 - y0) / settings_.braking_acceleration) +
+        2.0 * std::max(vy, 0.0) / settings_.braking_acceleration;
+    ceiling = std::max(y0, y_bound);
+  }
+  T = std::clamp(T, settings_.min_braking_time, settings_.max_braking_time);
   double c[6];
   quintic(y0, vy, ay, y1, T, c);
-  // shorten while the profile passes the stop point (an approach that is
-  // still accelerating), down to the shortest allowed braking time
   const double tolerance = 1e-9 + 1e-6 * std::abs(y1 - y0);
-  while (profile_peak(c) > y1 + tolerance && T > settings_.min_braking_time) {
+  while (profile_peak(c) > ceiling + tolerance && T > settings_.min_braking_time) {
     T = std::max(settings_.min_braking_time, 0.8 * T);
     quintic(y0, vy, ay, y1, T, c);
   }
@@ -189,7 +208,9 @@ void BoundTask::activate(int a, double t, double acceleration) {
 }
 
 int BoundTask::update_active_set(double t, const Eigen::Ref<const Eigen::VectorXd>& qdd_free) {
-  const bool known = qdd_free.size() == inner_->dof();
+  // a free acceleration that could not be computed (or is not finite) leaves
+  // every row as it is but lets due rows switch on with ẍ_d = 0
+  const bool known = qdd_free.size() == inner_->dof() && qdd_free.allFinite();
   if (known) {
     free_acceleration_.noalias() = inner_->jacobian() * qdd_free;
     free_acceleration_ += bias_;  // ẍ = J q̈ + J̇ q̇
@@ -198,7 +219,9 @@ int BoundTask::update_active_set(double t, const Eigen::Ref<const Eigen::VectorX
   for (int a = 0; a < dim(); ++a) {
     Row& r = rows_[a];
     if (r.side != 0) {
-      if (known && r.side * free_acceleration_(a) < -settings_.release_acceleration &&
+      // released only at rest at the hold, inside the bounds, and pulled away
+      const bool holding = t >= r.t0 + r.duration && margin_(a) >= 0.0;
+      if (known && holding && r.side * free_acceleration_(a) < -settings_.release_acceleration &&
           r.side * rate_(a) <= settings_.release_velocity) {
         r.side = 0;
         r.released_near = true;

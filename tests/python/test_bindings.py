@@ -389,7 +389,7 @@ def test_a_joint_limit_holds_in_a_python_loop_and_between_step_calls_work(root):
     assert controller.set_gains(2, hitrack.TaskGains.defaults(3)) == hitrack.UpdateStatus.wrong_size
     plant = hitrack.ModelPlant(model)
     plant.reset(q0, np.zeros(7))
-    largest_margin_loss, largest_tau, bound_steps = 0.0, 0.0, 0
+    largest_margin_loss, largest_tau, bound_steps, scaled_steps = 0.0, 0.0, 0, 0
     for k in range(3001):
         if k == 1000:
             assert controller.set_enabled(1, False) == hitrack.UpdateStatus.ok
@@ -400,10 +400,12 @@ def test_a_joint_limit_holds_in_a_python_loop_and_between_step_calls_work(root):
         largest_margin_loss = max(largest_margin_loss, plant.q[2] - 0.3)
         largest_tau = max(largest_tau, np.abs(tau).max())
         bound_steps += controller.diagnostics.free_motion_evaluated
+        scaled_steps += controller.diagnostics.torque_limit.first_scaled_level >= 0
         plant.step(tau, 1e-3)
     assert largest_margin_loss <= 0.0  # q3 never passed 0.3 rad
     assert largest_tau <= 60.0 + 1e-9
     assert bound_steps > 0
+    assert scaled_steps > 0  # the limits were met by scaling, not by clipping
     held = controller.stack[0].task
     assert held.activations >= 1 and held.releases >= 1 and held.min_margin >= 0.0
 

@@ -190,8 +190,10 @@ class TrackingController {
   // with one); each allocates nothing and never throws (docs/realtime.md).
 
   /// Replaces the gains of stack level `level` from the next step on, after
-  /// checking them as the constructor does (without allocating: K′_i and D′_i
-  /// symmetric positive definite, a damping factor > 0, a feedback bound > 0).
+  /// checking them as the constructor does (K′_i and D′_i symmetric to 1e-12
+  /// and positive definite by a Cholesky factorisation, here a preallocated
+  /// one, so that nothing is allocated; a damping factor finite and > 0; a
+  /// feedback bound > 0).
   /// stack()[level].gains shows the new gains; switching between a fixed D′_i
   /// and D′_i = c·Λ_i resizes that copy (the one case that allocates).
   /// @param level  0 … r − 1.
@@ -205,7 +207,12 @@ class TrackingController {
   /// offset by δ(t) = w(τ)(δ₀ + δ̇₀ (t − t_e)), δ₀ = x ⊖ x_d and δ̇₀ = ẋ − ẋ_d at
   /// the first step t_e after the call, w a quintic from 1 (w′ = w″ = 0) to 0
   /// over τ = (t − t_e)/enable_blend_time ∈ [0, 1]: x̃ = 0 and s = 0 at t_e,
-  /// the reference itself from t_e + enable_blend_time on.
+  /// the reference itself from t_e + enable_blend_time on. (x̃ = 0 and
+  /// d/dt x̃ = 0 at t_e; s = 0 as well where the tasks above track exactly.) A
+  /// BoundTask has its own reference and no blend: switched off, its rows are
+  /// reset (BoundTask::reset_active_set()), and it starts afresh when on.
+  /// With the [13] baseline a level switched off makes J̄ singular (every
+  /// step returns singular until it is on again).
   /// @param level    0 … r − 1.
   /// @param enabled  true: on.
   /// @return ok or invalid_level.
@@ -290,9 +297,9 @@ std::unique_ptr<TrackingController> make_hierarchical_tracker(
 /// @param stack     the r tasks in priority order; m = Σ m_i must equal n.
 /// @param settings  the law and `singular_tolerance` (≥ 0).
 /// @return a controller named "dietrich_ott".
-/// @throws std::invalid_argument for a null model, a null task, m ≠ n, a
-///         negative tolerance and everything the TrackingController constructor
-///         rejects.
+/// @throws std::invalid_argument for a null model, a null task, a BoundTask
+///         (its inactive rows would make J̄ singular), m ≠ n, a negative
+///         tolerance and everything the TrackingController constructor rejects.
 /// @setup
 std::unique_ptr<TrackingController> make_inverse_tracker(std::shared_ptr<RobotModel> model,
                                                          std::vector<StackEntry> stack,

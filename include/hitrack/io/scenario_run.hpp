@@ -89,12 +89,12 @@ struct BoundStatistics {
 
 /// What the controller's torque limits did over a run.
 struct TorqueLimitStatistics {
-  int exceeded_steps = 0;        // the law's τ was beyond a limit
-  int scaled_steps = 0;          // scale: a task's share was scaled below 1
-  int clipped_steps = 0;         // a joint was clipped
-  double max_excess = 0.0;       // largest max_j (|τ_law,j| − τ_max,j), N m
-  double max_abs_tau = 0.0;      // largest |τ_j| commanded, N m
-  int lowest_scaled_level = -1;  // highest-priority level ever scaled (0-based), −1: none
+  int exceeded_steps = 0;         // the law's τ was beyond a limit
+  int scaled_steps = 0;           // scale: a task's share was scaled below 1
+  int clipped_steps = 0;          // a joint was clipped
+  double max_excess = 0.0;        // largest max_j (|τ_law,j| − τ_max,j), N m
+  double max_abs_tau = 0.0;       // largest |τ_j| commanded, N m
+  int highest_scaled_level = -1;  // the highest-priority level ever scaled (0-based), −1: none
 };
 
 /// Chart-free errors (scenario `metrics`), gate switches and joint-limit margin.

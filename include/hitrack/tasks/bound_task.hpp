@@ -29,12 +29,19 @@
 //     The reference is the quintic from (x_a, ẋ_a, ẍ_free,a) to rest at
 //     x_hi − δ over T = 2 (x_hi − δ − x_a)/ẋ_a (shortened, down to
 //     min_braking_time, while the profile would pass the stop point;
-//     max_braking_time at most), then holds.
-//   release: the rest of the stack would pull the coordinate away:
+//     max_braking_time at most), then holds. A row switched on at or past
+//     its stop point (inside the margin, beyond the bound, or at rest) turns
+//     back over T = √(5.78 |Δ|/a_b) + 2 ẋ_a/a_b, the quintic's peak
+//     acceleration being about a_b, shortened only while it would pass the
+//     bound.
+//   release: once the profile has come to its hold, inside the bounds, the
+//     rest of the stack would pull the coordinate away:
 //     ẍ_free,a < −release_acceleration and ẋ_a ≤ release_velocity, where
 //     ẍ_free = J_inner q̈_free + J̇_inner q̇ and q̈_free is the acceleration the
 //     same stack without any bound row would command (the controller computes
-//     it, see TrackingController). Releasing at the sign change of ẍ_free
+//     it, see TrackingController; with several rows active at once, q̈_free
+//     has all of them off, so a row's test also ignores the others' hold).
+//     Releasing at the sign change of ẍ_free
 //     from a rest at the stop point is what keeps the torque continuous
 //     there, and the two thresholds are the hysteresis: after a release the
 //     coordinate moves away (ẋ_a < 0) and the activation rule, which needs
@@ -154,6 +161,10 @@ class BoundTask final : public Task {
   /// Forget the counts and the running minimum (not the active set).
   /// @realtime
   void reset_record();
+  /// Switch every row off and forget its profile (TrackingController does it
+  /// when the task is switched off, so that it starts afresh when on again).
+  /// @realtime
+  void reset_active_set();
 
  private:
   BoundTask(const BoundTask& other);
