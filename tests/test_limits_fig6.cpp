@@ -66,7 +66,7 @@ TEST(JointLimits, Fig6HoldsA3AtItsTightenedLimitAndKeepsThePose) {
   EXPECT_LE(run.metrics.e_p.max_after_3s, 1e-3);
   // the posture gives way while A3 is held
   EXPECT_GT(run.metrics.e_q.max_after_3s, 0.2);
-  // τ changes by at most 2 N m at activation and release (the issue's
+  // τ changes by at most 2 N m at activation and release (the required
   // bound; measured 0.012 N m), and by no more than at an ordinary step
   EXPECT_LE(run.metrics.max_tau_jump_at_bound_switch, 2.0);
   EXPECT_LE(run.metrics.max_tau_jump_at_bound_switch, largest_ordinary);

@@ -1,6 +1,6 @@
 // Online references: the lock-free mailbox (newest sample handed over, never a
 // torn one), StreamedReference's extrapolation, stale hold and estimated
-// derivatives, and the closed loop the issue asks for: a target streamed from
+// derivatives, and the closed loop that shows them at work: a target streamed from
 // a second thread at 100 Hz into a 1 kHz loop on a simulated clock.
 
 #include <gtest/gtest.h>
