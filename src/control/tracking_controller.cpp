@@ -204,27 +204,7 @@ StepStatus TrackingController::step(double t, const Eigen::Ref<const Eigen::Vect
     Task& task = *stack_[i].task;
     task.update(*model_, t);
     diag_.x.segment(o, mi) = task.value();
-    if (!levels_[i].enabled) {  // switched off: no degrees of freedom, no error
-      J_.middleRows(o, mi).setZero();
-      Jdot_.middleRows(o, mi).setZero();
-    } else {
-      J_.middleRows(o, mi) = task.jacobian();
-      Jdot_.middleRows(o, mi) = task.jacobian_dot();
-    }
-    if (bound_tasks_[i])
-      bound_tasks_[i]->hold_reference(t, diag_.x_desired.segment(o, mi),
-                                      diag_.xd_desired.segment(o, mi),
-                                      diag_.xdd_desired.segment(o, mi));
-    else
-      stack_[i].reference->evaluate(t, diag_.x_desired.segment(o, mi),
-                                    diag_.xd_desired.segment(o, mi),
-                                    diag_.xdd_desired.segment(o, mi));
-    if (levels_[i].start_pending || levels_[i].blending) apply_enable_blend(static_cast<int>(i), t);
-    if (levels_[i].enabled)
-      task.difference(diag_.x.segment(o, mi), diag_.x_desired.segment(o, mi),
-                      diag_.error.segment(o, mi));
-    else
-      diag_.error.segment(o, mi).setZero();
+    write_level(static_cast<int>(i), t);
   }
   if (!diag_.x_desired.allFinite() || !diag_.xd_desired.allFinite() ||
       !diag_.xdd_desired.allFinite())
@@ -279,17 +259,39 @@ void TrackingController::evaluate_free_motion(double t) {
   }
   diag_.free_motion_evaluated = true;
   for (std::size_t i = 0; i < stack_.size(); ++i) {
-    BoundTask* b = bound_tasks_[i];
-    if (!b || !levels_[i].enabled) continue;
-    const int o = L.offsets[i], mi = L.dims[i];
-    diag_.bound_switches += b->update_active_set(t, known ? qdd_free_ : no_motion_);
-    J_.middleRows(o, mi) = b->jacobian();
-    Jdot_.middleRows(o, mi) = b->jacobian_dot();
-    b->hold_reference(t, diag_.x_desired.segment(o, mi), diag_.xd_desired.segment(o, mi),
-                      diag_.xdd_desired.segment(o, mi));
-    b->difference(diag_.x.segment(o, mi), diag_.x_desired.segment(o, mi),
-                  diag_.error.segment(o, mi));
+    if (!bound_tasks_[i]) continue;
+    if (levels_[i].enabled)
+      diag_.bound_switches += bound_tasks_[i]->update_active_set(t, known ? qdd_free_ : no_motion_);
+    write_level(static_cast<int>(i), t);  // the rows as the active set now has them
   }
+}
+
+// Level i's rows of J, J̇ (zero while switched off), its x_d, ẋ_d, ẍ_d (the
+// task's own for a bound task, blended after set_enabled()) and x̃, from the
+// task's last update.
+void TrackingController::write_level(int i, double t) {
+  const StackLayout& L = decomposition_->layout();
+  const int o = L.offsets[i], mi = L.dims[i];
+  const Task& task = *stack_[i].task;
+  const LevelState& level = levels_[i];
+  if (level.enabled) {
+    J_.middleRows(o, mi) = task.jacobian();
+    Jdot_.middleRows(o, mi) = task.jacobian_dot();
+  } else {  // switched off: no degrees of freedom, no error
+    J_.middleRows(o, mi).setZero();
+    Jdot_.middleRows(o, mi).setZero();
+  }
+  auto xd = diag_.x_desired.segment(o, mi), xd_dot = diag_.xd_desired.segment(o, mi),
+       xd_ddot = diag_.xdd_desired.segment(o, mi);
+  if (bound_tasks_[i])
+    bound_tasks_[i]->hold_reference(t, xd, xd_dot, xd_ddot);
+  else
+    stack_[i].reference->evaluate(t, xd, xd_dot, xd_ddot);
+  if (level.start_pending || level.blending) apply_enable_blend(i, t);
+  if (level.enabled)
+    task.difference(diag_.x.segment(o, mi), xd, diag_.error.segment(o, mi));
+  else
+    diag_.error.segment(o, mi).setZero();
 }
 
 // δ(t) = w(τ) (δ₀ + δ̇₀ (t − t_e)) added to the reference of a level switched

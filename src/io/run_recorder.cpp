@@ -293,7 +293,6 @@ std::string summary_json(const Scenario& scenario, const RunOutcome& outcome) {
   limits["scaled_steps"] = tl.scaled_steps;
   limits["clipped_steps"] = tl.clipped_steps;
   limits["max_excess"] = tl.max_excess;
-  limits["max_abs_tau"] = tl.max_abs_tau;
   limits["highest_scaled_level"] = tl.highest_scaled_level;
   j["torque_limits"] = limits;
   json margin;

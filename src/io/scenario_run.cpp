@@ -165,7 +165,6 @@ void RunMetricsTracker::observe(double t, const Eigen::VectorXd& q,
       tl.highest_scaled_level = d.torque_limit.first_scaled_level;
   }
   if (d.torque_limit.clipped_joints > 0) ++tl.clipped_steps;
-  if (tau.size() > 0) tl.max_abs_tau = std::max(tl.max_abs_tau, tau.cwiseAbs().maxCoeff());
   if (stepped && !bound_switched) {
     const double jump = (tau - tau_previous_).cwiseAbs().maxCoeff();
     if (switched) {

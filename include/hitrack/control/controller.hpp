@@ -259,6 +259,7 @@ class TrackingController {
     bool blending = false;
     double blend_start = 0.0;
   };
+  void write_level(int level, double t);
   void apply_enable_blend(int level, double t);
   void evaluate_free_motion(double t);
 

@@ -93,7 +93,6 @@ struct TorqueLimitStatistics {
   int scaled_steps = 0;           // scale: a task's share was scaled below 1
   int clipped_steps = 0;          // a joint was clipped
   double max_excess = 0.0;        // largest max_j (|τ_law,j| − τ_max,j), N m
-  double max_abs_tau = 0.0;       // largest |τ_j| commanded, N m
   int highest_scaled_level = -1;  // the highest-priority level ever scaled (0-based), −1: none
 };
 
