@@ -59,6 +59,8 @@ add_subdirectory(src)
 
 # ---------------------------------------------------------------- command-line tool
 add_executable(hitrack_cli
+  apps/compare_command.cpp
+  apps/compare_support.cpp
   apps/demo_command.cpp
   apps/main.cpp
   apps/model_check_command.cpp

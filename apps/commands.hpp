@@ -8,6 +8,8 @@ namespace hitrack::cli {
 
 /// `hitrack run SCENARIO [--out DIR] [--controller NAME]`
 void register_run_command(CLI::App& app, int& exit_code);
+/// `hitrack compare SCENARIO --controllers A,B [--out DIR]`
+void register_compare_command(CLI::App& app, int& exit_code);
 /// `hitrack demo --out DIR`
 void register_demo_command(CLI::App& app, int& exit_code);
 /// `hitrack model-check URDF --base B --tip T [--samples N] [--seed S] [--json]`

@@ -1,12 +1,16 @@
 // `hitrack demo --out DIR [--no-plots]`: runs every scenario listed in
-// scenarios/demo.yaml into DIR/<name>/ and writes DIR/index.html, which lays
-// out the plots of each paper figure side by side and tabulates the outcomes
-// read back from the summaries.
+// scenarios/demo.yaml into DIR/<name>/, then its comparisons (`compare:`, as
+// `hitrack compare` does) into DIR/compare/<name>/, and writes DIR/index.html,
+// which lays out the plots of each paper figure side by side, tabulates the
+// outcomes read back from the summaries and shows each comparison's table
+// (read back from comparison.json) with its overlaid plots.
 //
-// Every scenario is loaded (validated) before the first one runs: a bad file
-// exits 2 with nothing written. Exit code 1 if a run could not be written or
-// its outcome differs from the manifest's expect_completed; otherwise 0 (an
-// expected early stop, as [13] at the singularity in Fig. 4 (b), is a success).
+// Every scenario is loaded (validated), and every comparison's controllers
+// built, before the first one runs: a bad file exits 2 with nothing written.
+// Exit code 1 if a run or comparison could not be written or a run's outcome
+// differs from the manifest's expect_completed; otherwise 0 (an expected early
+// stop, as [13] at the singularity in Fig. 4 (b), is a success; so is a
+// controller stopping early in a comparison, which is in its table).
 
 #include <cmath>
 #include <ctime>
@@ -21,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "compare_support.hpp"
 #include "hitrack/io/demo_manifest.hpp"
 #include "hitrack/io/scenario.hpp"
 #include "hitrack/tools/plot_runner.hpp"
@@ -110,7 +115,91 @@ std::string replay_link(const DemoEntry& e, const fs::path& out) {
   return "<a href=\"" + html_escape(e.name) + "/replay.html\"><b>3D replay</b></a> &middot; ";
 }
 
-std::string index_html(const std::vector<DemoEntry>& entries, const fs::path& out) {
+// DIR/compare/<name>/comparison.json, or an empty object.
+nlohmann::json read_comparison(const fs::path& directory) {
+  std::ifstream in(directory / "comparison.json");
+  if (!in) return nlohmann::json::object();
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    return nlohmann::json::object();
+  }
+}
+
+// One comparison: its note, the controllers' table, the tasks' table, the plots.
+std::string comparison_html(const DemoComparison& c, const fs::path& out) {
+  const std::string folder = "compare/" + c.name;
+  std::string h = "<h3>" + html_escape(c.title) + "</h3>\n";
+  if (!c.note.empty()) h += "<p>" + html_escape(c.note) + "</p>\n";
+  nlohmann::json j = read_comparison(out / "compare" / c.name);
+  if (!j.contains("controllers")) {
+    return h + "<p class=\"missing\">no comparison.json</p>\n";
+  }
+  h += "<table>\n<tr><th>controller</th><th>law</th><th>outcome</th><th>max |&tau;| [Nm]</th>"
+       "<th>max |&Delta;&tau;| per step [Nm]</th><th>wall time [s]</th><th>step [&micro;s]</th>"
+       "</tr>\n";
+  for (auto& r : j["controllers"]) {
+    const bool completed = r.value("completed", false);
+    h += std::string("<tr class=\"") + (completed ? "" : "bad") + "\"><td><a href=\"" +
+         html_escape(folder + "/" + r.value("name", "?")) + "/\">" +
+         html_escape(r.value("name", "?")) + "</a></td><td>" + html_escape(r.value("law", "?")) +
+         "</td><td>" +
+         (completed
+              ? std::string("completed")
+              : "stopped at " + number_cell(r["stopped_at"], "%.3f") + " s (" +
+                    html_escape(r["stop_reason"].is_string() ? r["stop_reason"].get<std::string>()
+                                                             : "?") +
+                    ")") +
+         "</td><td>" + number_cell(r["max_abs_tau"]) + "</td><td>" +
+         number_cell(r["max_tau_step"]) + "</td><td>" + number_cell(r["wall_seconds"], "%.2g") +
+         "</td><td>" + number_cell(r["step_microseconds"], "%.0f") + "</td></tr>\n";
+  }
+  h += "</table>\n";
+  const bool leakage = j["leakage"].is_object() && j["leakage"].value("enabled", false);
+  h += "<p>Per task: max / final &#8214;x&#771;&#8214;, the time it spends above " +
+       number_cell(j["error_threshold"]) + " (s)" +
+       (leakage ? ", and the priority leakage max &#8214;J<sub>i</sub> M<sup>-1</sup>"
+                  "(&tau; &minus; &tau;&prime;)&#8214; with the references below offset by " +
+                      number_cell(j["leakage"]["offset"]) +
+                      ": over all steps / at full rank (steps at full rank)"
+                : std::string()) +
+       " (docs/compare.md).</p>\n";
+  h += "<table>\n<tr><th>task</th>";
+  for (auto& r : j["controllers"]) h += "<th>" + html_escape(r.value("name", "?")) + "</th>";
+  h += "</tr>\n";
+  const std::size_t tasks = j["controllers"].empty() ? 0 : j["controllers"][0]["tasks"].size();
+  for (std::size_t i = 0; i < tasks; ++i) {
+    auto& first = j["controllers"][0]["tasks"][i];
+    h += "<tr><td>" + std::to_string(i + 1) + ". " + html_escape(first.value("name", "?")) + " (" +
+         html_escape(first.value("type", "?")) + ")</td>";
+    for (auto& r : j["controllers"]) {
+      auto& t = r["tasks"][i];
+      h += "<td>" + number_cell(t["max_error"]) + " / " + number_cell(t["final_error"]) + "; " +
+           number_cell(t["time_above_threshold"], "%.2f") + " s";
+      if (t["leakage"].is_object())
+        h += "<br>leakage " + number_cell(t["leakage"]["max"]) + " / " +
+             number_cell(t["leakage"]["max_full_rank"]) + " (" +
+             std::to_string(t["leakage"].value("full_rank_steps", 0)) + ")";
+      h += "</td>";
+    }
+    h += "</tr>\n";
+  }
+  h += "</table>\n<div class=\"figure\">\n";
+  for (const char* file : {"errors.png", "torques.png", "leakage.png"}) {
+    std::error_code ec;
+    if (fs::exists(out / "compare" / c.name / file, ec))
+      h += "<div class=\"panel\"><img src=\"" + html_escape(folder + "/" + file) + "\" alt=\"" +
+           html_escape(c.name + ": " + file) + "\"></div>\n";
+  }
+  h += "</div>\n<p><a href=\"" + html_escape(folder) +
+       "/comparison.md\">comparison.md</a> &middot; " + "<a href=\"" + html_escape(folder) +
+       "/comparison.json\">comparison.json</a> &middot; " + "<a href=\"" + html_escape(folder) +
+       "/comparison.csv\">comparison.csv</a></p>\n";
+  return h;
+}
+
+std::string index_html(const std::vector<DemoEntry>& entries,
+                       const std::vector<DemoComparison>& comparisons, const fs::path& out) {
   std::string h;
   h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   h += "<title>hitrack: the paper's experiments</title>\n<style>\n";
@@ -191,7 +280,13 @@ std::string index_html(const std::vector<DemoEntry>& entries, const fs::path& ou
          std::string(match.is_null() ? "&ndash;" : (match.get<bool>() ? "yes" : "NO")) +
          "</td></tr>\n";
   }
-  h += "</table>\n</body>\n</html>\n";
+  h += "</table>\n";
+  if (!comparisons.empty()) {
+    h += "<h2>Controllers compared</h2>\n<p>Each scenario run once per controller "
+         "(<code>hitrack compare</code>); the runs' own folders are linked from the tables.</p>\n";
+    for (const DemoComparison& c : comparisons) h += comparison_html(c, out);
+  }
+  h += "</body>\n</html>\n";
   return h;
 }
 
@@ -205,12 +300,29 @@ int execute_demo(const DemoArguments& args) {
   }
   const fs::path out = args.out;
   std::vector<DemoEntry> entries;
-  std::vector<Scenario> scenarios;
+  std::vector<DemoComparison> comparisons;
+  std::vector<Scenario> scenarios, compared;
+  std::vector<ComparisonOptions> compare_options;
   try {
-    entries = load_demo_manifest((*data / "scenarios" / "demo.yaml").string());
+    DemoManifest manifest = load_demo((*data / "scenarios" / "demo.yaml").string());
+    entries = manifest.runs;
+    comparisons = manifest.comparisons;
     for (const DemoEntry& e : entries) {
       scenarios.push_back(load_scenario(e.file));
       StagedDirectory::check_replaceable(out / e.name, "summary.json");
+    }
+    for (const DemoComparison& c : comparisons) {
+      compared.push_back(load_scenario(c.file));
+      ComparisonOptions o;
+      o.leakage.enabled = c.leakage;
+      o.leakage.every = c.leakage_every;
+      try {
+        check_comparison(compared.back(), c.controllers, o);
+      } catch (const ScenarioError& e) {
+        throw std::runtime_error("comparison '" + c.name + "': " + e.what());
+      }
+      compare_options.push_back(o);
+      StagedDirectory::check_replaceable(out / "compare" / c.name, kComparisonMarker);
     }
   } catch (const std::exception& e) {
     std::cerr << "hitrack demo: " << e.what() << '\n';
@@ -266,6 +378,35 @@ int execute_demo(const DemoArguments& args) {
     }
   }
 
+  CompareOutputOptions compare;
+  compare.run_plot_script = options.plot_script;
+  compare.python = options.python;
+  compare.web_directory = options.web_directory;
+  if (!options.plot_script.empty()) {
+    const fs::path script = *data / "scripts" / "plot_compare.py";
+    std::error_code ec;
+    if (fs::is_regular_file(script, ec))
+      compare.compare_plot_script = script.string();
+    else
+      std::cerr << "warning: no comparison plots: " << script.string() << " not found\n";
+  }
+  for (size_t i = 0; i < comparisons.size(); ++i) {
+    const DemoComparison& c = comparisons[i];
+    compare.comparison = compare_options[i];
+    compare.label = "compare/" + c.name;
+    try {
+      const CompareOutputResult r =
+          compare_to_directory(compared[i], c.controllers, out / "compare" / c.name, compare);
+      std::cout << "[compare " << c.name << "] " << describe_comparison(r) << '\n';
+      if (!compare.compare_plot_script.empty() && !r.plots_written)
+        std::cerr << "warning: compare/" << c.name << ": plots not written: " << r.plot_problem
+                  << '\n';
+    } catch (const std::exception& ex) {
+      std::cerr << "hitrack demo: compare/" << c.name << ": " << ex.what() << '\n';
+      exit_code = 1;
+    }
+  }
+
   // index.html appears complete or not at all
   std::error_code mkdir_error;
   fs::create_directories(out, mkdir_error);
@@ -273,7 +414,7 @@ int execute_demo(const DemoArguments& args) {
   const fs::path partial = out / ".index.html.partial";
   {
     std::ofstream f(partial);
-    f << index_html(entries, out);
+    f << index_html(entries, comparisons, out);
     if (!f) {
       std::cerr << "hitrack demo: cannot write " << partial.string() << '\n';
       return 1;

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   hitrack::cli::register_run_command(app, exit_code);
+  hitrack::cli::register_compare_command(app, exit_code);
   hitrack::cli::register_demo_command(app, exit_code);
   hitrack::cli::register_model_check_command(app, exit_code);
   hitrack::cli::register_view_command(app, exit_code);

@@ -19,6 +19,8 @@
 //   BM_ControlStep/fig6_joint_limits/{total,bound_active}
 //                                   fig6 with a bound on A3 over the whole run, and over
 //                                   2–5.5 s, where the bound row is active (two passes a step)
+//   BM_ControlStep/fig6/{hierarchical_damped,nullspace_dls,soft_weighted}
+//                                   a baseline's whole step along the proposed run's states
 //
 // The phases that need an untimed preparation per iteration (tasks,
 // task_updates, law) use manual timing (two steady_clock reads per
@@ -114,9 +116,12 @@ void label(benchmark::State& state, const Recorded& r) {
                  std::to_string(r.dims.size()) + " states=" + std::to_string(r.t.size()));
 }
 
-void control_step(benchmark::State& state, const std::string& scenario) {
+// One whole step along the proposed controller's recorded run; `controller`
+// names another controller to step along the same states (a baseline).
+void control_step(benchmark::State& state, const std::string& scenario,
+                  const std::string& controller_name = "") {
   const Recorded& r = recorded(scenario);
-  auto controller = hitrack::make_controller(r.scenario);
+  auto controller = hitrack::make_controller(r.scenario, controller_name);
   Eigen::VectorXd tau(r.q.front().size());
   std::size_t k = 0;
   for (auto _ : state) {
@@ -322,6 +327,13 @@ const bool registered = [] {
       [](benchmark::State& st) { control_window(st, "fig6_joint_limits", 2.0, 5.5); });
   benchmark::RegisterBenchmark("BM_ControlStep/fig4c/total",
                                [](benchmark::State& st) { control_step(st, "fig4c"); });
+  // the other baselines, stepped along the proposed controller's fig6 run
+  for (const char* b : {"hierarchical_damped", "nullspace_dls", "soft_weighted"}) {
+    const std::string baseline(b);
+    benchmark::RegisterBenchmark(
+        ("BM_ControlStep/fig6/" + baseline).c_str(),
+        [baseline](benchmark::State& st) { control_step(st, "fig6", baseline); });
+  }
   // the [13] baseline up to its singular stop (square stack, m = n = 2)
   benchmark::RegisterBenchmark("BM_ControlStep/fig4b_baseline/total",
                                [](benchmark::State& st) { control_step(st, "fig4b"); });

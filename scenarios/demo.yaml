@@ -72,3 +72,18 @@ runs:
     panel: "A4 held"
     expect_completed: true
     note: "Strict priority: the bound holds, and the position, lower in the stack, is off by up to 0.23 m while the path needs more elbow. The orientation stays accurate."
+
+# Comparisons (`hitrack compare`), each into DIR/compare/<name>/: one run per
+# controller, the table (comparison.md) and the overlaid plots. Keys: file,
+# name (default: file stem), controllers (names make_controller() accepts),
+# title, note (optional), leakage (optional, default true), leakage_every
+# (optional: measure the priority leakage at every N-th step only).
+compare:
+  - file: fig4d.yaml
+    controllers: [hierarchical, hierarchical_damped, nullspace_dls, soft_weighted]
+    title: "Fig. 4 (d), Cartesian position then joint coordinates: four controllers"
+    note: "Leakage: how much the Cartesian task's acceleration changes when the joint task's reference is offset by 0.1 rad. The strict hierarchy gives exactly the same command while the Cartesian task has full rank; near the stretched configuration (1.6-2.9 s) it hands the lost direction to the joint task, by design."
+  - file: fig6.yaml
+    controllers: [hierarchical, hierarchical_damped, nullspace_dls, soft_weighted]
+    title: "Fig. 6, seven levels on the iiwa 14: four controllers"
+    note: "Per level, the change of its acceleration when every level below it asks for x_d + 0.1: round-off for a strict priority wherever the levels above have full rank."

@@ -111,6 +111,49 @@ MUTATIONS = [
         "if (false && plant.qd().cwiseAbs().maxCoeff() > settings.max_abs_qd)",
         "simulator: the velocity bound of the divergence guard ignored",
     ),
+    # the baselines' defining terms (tests/test_baselines.cpp)
+    Mutation(
+        "damped_hierarchy_no_projection",
+        "src/baselines/damped_hierarchy.cpp",
+        "Jb.noalias() = J.middleRows(o, mi) * P_;  // (5)",
+        "Jb = J.middleRows(o, mi);  // (5)",
+        "damped hierarchy: J̄_i = J_i, the null space of the tasks above not applied (5)",
+    ),
+    Mutation(
+        "damped_filter_undamped",
+        "src/math/damped_gram_inverse.cpp",
+        "return 1.0 / (mu + l2 * (1.0 - mu / e2));",
+        "return 1.0 / mu;",
+        "damped inverse: no damping inside the band (1/μ)",
+    ),
+    Mutation(
+        "damped_hierarchy_inverse_derivative_term",
+        "src/baselines/damped_hierarchy.cpp",
+        "Jp_dot.noalias() += JW.transpose() * G_dot;",
+        "Jp_dot.noalias() += 0.0 * (JW.transpose() * G_dot);",
+        "damped hierarchy: the M⁻¹ J̄ᵀ d(K^#) term of d(J̄^#) dropped",
+    ),
+    Mutation(
+        "nullspace_law_ignores_higher_accelerations",
+        "src/baselines/nullspace_projection_law.cpp",
+        "r.noalias() -= in.J->middleRows(o, mi) * qdd_;",
+        "r.noalias() -= 0.0 * (in.J->middleRows(o, mi) * qdd_);",
+        "null-space projection law: the − J_i q̈_{i−1} term dropped",
+    ),
+    Mutation(
+        "weighted_law_ignores_weights",
+        "src/baselines/weighted_tasks_law.cpp",
+        "H_.noalias() += weights_[i] * Ji.transpose() * Ji;",
+        "H_.noalias() += Ji.transpose() * Ji;",
+        "soft priorities: the weights left out of the normal matrix",
+    ),
+    Mutation(
+        "acceleration_targets_no_damping_pole",
+        "src/baselines/task_acceleration_targets.cpp",
+        "a_ -= c_.cwiseProduct(*out.s);",
+        "a_ -= 0.0 * c_.cwiseProduct(*out.s);",
+        "acceleration-level baselines: the − c s term of the task acceleration dropped",
+    ),
 ]
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

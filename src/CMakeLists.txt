@@ -27,6 +27,7 @@ set(HITRACK_CORE_SOURCES
   common/join_names.cpp
   common/text_file.cpp
   math/euler_angles.cpp
+  math/damped_gram_inverse.cpp
   math/orientation_error.cpp
   math/truncated_gram_pinv.cpp
   math/truncated_pinv.cpp
@@ -53,10 +54,16 @@ set(HITRACK_CORE_SOURCES
   control/hierarchy_kernel_dynamic.cpp
   control/hierarchy_kernel_fixed.cpp
   control/stack_decomposition.cpp
+  control/stack_law.cpp
   control/torque_limiter.cpp
   control/tracking_controller.cpp
   control/tracking_law.cpp
-  baselines/inverse_extended_jacobian.cpp)
+  baselines/damped_hierarchy.cpp
+  baselines/inverse_extended_jacobian.cpp
+  baselines/nullspace_projection_law.cpp
+  baselines/task_acceleration_targets.cpp
+  baselines/task_jacobians.cpp
+  baselines/weighted_tasks_law.cpp)
 set(HITRACK_URDF_SOURCES
   model/kdl_model.cpp
   model/native_model_urdf.cpp
@@ -75,6 +82,7 @@ set(HITRACK_IO_SOURCES
   io/task_registry.cpp
   io/yaml_value.cpp)
 set(HITRACK_STUDY_SOURCES
+  study/controller_comparison.cpp
   study/error_channels.cpp
   study/robustness_study.cpp
   study/scenario_overrides.cpp

@@ -62,7 +62,7 @@ foreach(src ${HITRACK_TEST_SOURCES})
     HITRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     HITRACK_CLI="$<TARGET_FILE:hitrack_cli>")
   # only the tests that run the command-line tool wait for it to be built
-  if(name MATCHES "cli|model_check|demo|robustness")
+  if(name MATCHES "cli|model_check|demo|robustness|compare")
     add_dependencies(${name} hitrack_cli)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${label})

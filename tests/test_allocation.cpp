@@ -93,6 +93,26 @@ TEST(Allocation, ProposedStepThroughTheSingularityAllocatesNothing) {
   }
 }
 
+// The other baselines pass the singularity (damped or soft): their steps too.
+TEST(Allocation, DampedAndSoftBaselinesThroughTheSingularityAllocateNothing) {
+  for (const char* name : {"hierarchical_damped", "nullspace_dls", "soft_weighted"}) {
+    auto c = fig4d(name, true);
+    ModelPlant plant(c->model(), Integrator::Euler);
+    plant.reset(Eigen::Vector2d(-0.05, 1.15), Eigen::Vector2d::Zero());
+    Eigen::VectorXd tau = Eigen::VectorXd::Zero(2);
+    long allocations = 0;
+    int usable_steps = 0;
+    for (int k = 0; k < 4500; ++k) {
+      Counting counting;
+      usable_steps += usable(c->step(k * 1e-3, plant.q(), plant.qd(), tau));
+      plant.step(tau, 1e-3);
+      allocations += g_allocations;
+    }
+    EXPECT_EQ(allocations, 0) << name;
+    EXPECT_EQ(usable_steps, 4500) << name;
+  }
+}
+
 TEST(Allocation, BaselineStepAllocatesNothingUpToTheSingularity) {
   auto c = fig4d("dietrich_ott", false);
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(2);
@@ -247,7 +267,17 @@ TEST(Allocation, Fig6StackOnAUrdfModelAllocatesNothingThroughEveryChartSwitch) {
   ASSERT_LT(qd_result.max_position_error, 1e-6);
   std::shared_ptr<Reference> qd = qd_result.trajectory;
 
-  for (ControlLaw law : {ControlLaw::Decoupled, ControlLaw::Feedforward}) {
+  struct Case {
+    const char* controller;
+    ControlLaw law;
+  };
+  for (const Case& run :
+       {Case{"hierarchical", ControlLaw::Decoupled}, Case{"hierarchical", ControlLaw::Feedforward},
+        Case{"hierarchical_damped", ControlLaw::Decoupled},
+        Case{"nullspace_dls", ControlLaw::Decoupled},
+        Case{"soft_weighted", ControlLaw::Decoupled}}) {
+    const ControlLaw law = run.law;
+    const bool proposed = std::string(run.controller) == "hierarchical";
     auto shared = std::make_shared<MappedJointTrajectory>(*model, qd);
     auto mapped = [&](const Task& task) {
       return std::make_shared<TaskMappedReference>(shared, *model, task);
@@ -278,7 +308,7 @@ TEST(Allocation, Fig6StackOnAUrdfModelAllocatesNothingThroughEveryChartSwitch) {
     stack.push_back({x7, qd, TaskGains::defaults(7)});
     ControllerSettings settings;
     settings.law = law;
-    auto c = make_hierarchical_tracker(model, std::move(stack), settings);
+    auto c = make_controller(run.controller, model, std::move(stack), settings);
     ASSERT_EQ(c->layout().total, 17);
 
     ModelPlant plant(*model, Integrator::Euler);
@@ -298,12 +328,14 @@ TEST(Allocation, Fig6StackOnAUrdfModelAllocatesNothingThroughEveryChartSwitch) {
         plant.step(tau, 1e-3);
         allocations += g_allocations;
       }
-      factored_steps += static_cast<const Hierarchy&>(c->decomposition()).factored_tasks() > 0;
+      if (proposed)
+        factored_steps += static_cast<const Hierarchy&>(c->decomposition()).factored_tasks() > 0;
       if (x1_ranks.empty() || x1_ranks.back() != c->diagnostics().ranks[0])
         x1_ranks.push_back(c->diagnostics().ranks[0]);
     }
-    EXPECT_EQ(allocations, 0) << to_string(law);
-    EXPECT_EQ(usable_steps, 5000);
+    EXPECT_EQ(allocations, 0) << run.controller << ' ' << to_string(law);
+    EXPECT_EQ(usable_steps, 5000) << run.controller;
+    if (!proposed) continue;  // the rest pins the proposed controller's run
     // the run covered what it is meant to: both gates switched, φ_ZYZ went from
     // rank 0 (gated off) to 3, the joint task took the factor path
     EXPECT_EQ(g1.switch_count(), 1);

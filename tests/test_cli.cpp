@@ -15,15 +15,16 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_test_support.hpp"
 #include "test_support.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using hitrack::test::CliResult;
+using hitrack::test::shell_word;
 
 const std::string kSource = HITRACK_SOURCE_DIR;
-
-std::string shell_word(const fs::path& p) { return "'" + p.string() + "'"; }
 
 std::string read_text(const fs::path& p) { return hitrack::test::read_file(p.string()); }
 
@@ -44,11 +45,6 @@ void write(const fs::path& p, const std::string& text) {
   std::ofstream(p) << text;
 }
 
-struct CliResult {
-  int code = -1;
-  std::string out, err;
-};
-
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -63,16 +59,7 @@ class Cli : public ::testing::Test {
   // Runs the tool with `args` (shell words) and environment assignments `env`,
   // in the folder `cwd` (default: the test's own).
   CliResult run(const std::string& args, const std::string& env = "", const fs::path& cwd = {}) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string command = (cwd.empty() ? "" : "cd " + shell_word(cwd) + " && ") +
-                                (env.empty() ? "" : "env " + env + " ") + shell_word(HITRACK_CLI) +
-                                " " + args + " >" + shell_word(out) + " 2>" + shell_word(err);
-    const int status = std::system(command.c_str());
-    CliResult r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_text(out);
-    r.err = read_text(err);
-    return r;
+    return hitrack::test::run_cli(dir_, args, env, cwd);
   }
 
   // Runs the scenario file `scenario` into the folder `out` without plots,

@@ -72,7 +72,9 @@ TEST(ControllerSetup, BaselineNeedsASquareStack) {
             "the controller of Dietrich and Ott (2020) needs a square extended Jacobian: total "
             "task dimension m = 1 must equal the number of joints n = 2");
   EXPECT_EQ(setup_error([&] { make_controller("pseudo", arm, {e}); }),
-            "unknown controller 'pseudo' (expected 'hierarchical' or 'dietrich_ott')");
+            "unknown controller 'pseudo' (expected 'hierarchical', 'dietrich_ott', "
+            "'hierarchical_damped', "
+            "'nullspace_dls' or 'soft_weighted')");
 }
 
 TEST(ControllerSetup, FewerTaskRowsThanJointsIsAWarningAndDegradedSteps) {

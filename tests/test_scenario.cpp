@@ -315,8 +315,10 @@ TEST(ScenarioErrors, GainsMustBeSymmetricPositiveDefinite) {
 }
 
 TEST(ScenarioErrors, ControllerAndSimulationChoices) {
-  expect_error(kBase + std::string("controller: {name: pid}\n"), "controller.name",
-               "unknown controller 'pid' (expected 'hierarchical' or 'dietrich_ott')");
+  expect_error(
+      kBase + std::string("controller: {name: pid}\n"), "controller.name",
+      "unknown controller 'pid' (expected 'hierarchical', 'dietrich_ott', 'hierarchical_damped', "
+      "'nullspace_dls' or 'soft_weighted')");
   expect_error(kBase + std::string("controller: {law: fast}\n"), "controller.law",
                "expected 'decoupled' (law (20)) or 'feedforward' (law (22)), got 'fast'");
   // the baseline of [13] needs m = n: checked at load time

@@ -166,7 +166,8 @@ void bind_control(py::module_& m) {
   py::class_<ControllerSettings>(m, "ControllerSettings")
       .def(py::init([](ControlLaw law, double svd_threshold, double singular_tolerance,
                        TorqueLimitMode torque_limit_mode,
-                       std::optional<Eigen::VectorXd> torque_limits, double enable_blend_time) {
+                       std::optional<Eigen::VectorXd> torque_limits, double enable_blend_time,
+                       double damping, std::vector<double> task_weights, double regularization) {
              ControllerSettings s;
              s.law = law;
              s.svd_threshold = svd_threshold;
@@ -174,21 +175,32 @@ void bind_control(py::module_& m) {
              s.torque_limit_mode = torque_limit_mode;
              if (torque_limits) s.torque_limits = *torque_limits;
              s.enable_blend_time = enable_blend_time;
+             s.damping = damping;
+             s.task_weights = std::move(task_weights);
+             s.regularization = regularization;
              return s;
            }),
            py::arg("law") = ControlLaw::Decoupled, py::arg("svd_threshold") = 0.05,
            py::arg("singular_tolerance") = 1e-6,
            py::arg("torque_limit_mode") = TorqueLimitMode::off,
            py::arg("torque_limits") = py::none(), py::arg("enable_blend_time") = 0.5,
-           "svd_threshold: epsilon of the truncated SVD (footnote 7: 0.05), proposed controller; "
+           py::arg("damping") = 0.05, py::arg("task_weights") = std::vector<double>{},
+           py::arg("regularization") = 1e-9,
+           "svd_threshold: epsilon of the truncated SVD (footnote 7: 0.05), proposed controller, "
+           "and the band below which the damped baselines damp; "
            "singular_tolerance: reciprocal condition number of Jbar, [13] baseline; "
-           "torque_limits=None: the model's effort limits.")
+           "torque_limits=None: the model's effort limits; damping: lambda_max of "
+           "hierarchical_damped and nullspace_dls; task_weights (empty: 10^-(i-1)) and "
+           "regularization: soft_weighted.")
       .def_readwrite("law", &ControllerSettings::law)
       .def_readwrite("svd_threshold", &ControllerSettings::svd_threshold)
       .def_readwrite("singular_tolerance", &ControllerSettings::singular_tolerance)
       .def_readwrite("torque_limit_mode", &ControllerSettings::torque_limit_mode)
       .def_readwrite("torque_limits", &ControllerSettings::torque_limits)
-      .def_readwrite("enable_blend_time", &ControllerSettings::enable_blend_time);
+      .def_readwrite("enable_blend_time", &ControllerSettings::enable_blend_time)
+      .def_readwrite("damping", &ControllerSettings::damping)
+      .def_readwrite("task_weights", &ControllerSettings::task_weights)
+      .def_readwrite("regularization", &ControllerSettings::regularization);
 
   py::class_<ControllerDiagnostics>(m, "ControllerDiagnostics",
                                     "What one step computed (a snapshot: copies).")
@@ -339,6 +351,8 @@ void bind_control(py::module_& m) {
           "n; anything else raises TypeError): no allocation for tau.")
       .def_property_readonly("name", &TrackingController::name)
       .def_property_readonly("law", &TrackingController::law)
+      .def_property_readonly("law_name", &TrackingController::law_name,
+                             "The running law: 'decoupled', 'feedforward' or a baseline's.")
       .def_property_readonly("model", &TrackingController::model,
                              py::return_value_policy::reference_internal)
       .def_property_readonly("stack", &TrackingController::stack)
@@ -353,6 +367,9 @@ void bind_control(py::module_& m) {
       .def("set_enabled", &TrackingController::set_enabled, py::arg("level"), py::arg("enabled"),
            "Switch a level off (J_i = 0) or on (its reference blends in from the current value).")
       .def("enabled", &TrackingController::enabled, py::arg("level"))
+      .def("set_reference", &TrackingController::set_reference, py::arg("level"),
+           py::arg("reference"),
+           "A new reference for a level from the next step (no blend); not a bound task's.")
       .def_property_readonly(
           "torque_limits", [](const TrackingController& c) { return c.torque_limiter().limits(); },
           "tau_max per joint.")
@@ -370,7 +387,10 @@ void bind_control(py::module_& m) {
         py::overload_cast<const std::string&, std::shared_ptr<RobotModel>, std::vector<StackEntry>,
                           const ControllerSettings&>(&make_controller),
         py::arg("name"), py::arg("model"), py::arg("stack"),
-        py::arg("settings") = ControllerSettings{}, "'hierarchical' or 'dietrich_ott'.");
+        py::arg("settings") = ControllerSettings{},
+        "One of controller_kinds(): 'hierarchical', 'dietrich_ott', 'hierarchical_damped', "
+        "'nullspace_dls', 'soft_weighted'.");
+  m.def("controller_kinds", &controller_kinds, "The names make_controller() takes.");
 }
 
 }  // namespace hitrack::python

@@ -237,7 +237,7 @@ void bind_scenario(py::module_& m) {
       .def("run", &run, py::arg("controller") = "", py::arg("progress") = py::none(),
            py::arg("log") = true, py::arg("log_every") = 1,
            "Runs the scenario on a fresh controller and plant (the scenario can be run again). "
-           "controller: 'hierarchical' or 'dietrich_ott' instead of the file's.");
+           "controller: one of controller_names() instead of the file's.");
 
   m.def(
       "load_scenario",

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "hitrack/common/assert.hpp"
 #include "hitrack/common/enum_names.hpp"
 
 namespace hitrack {
@@ -38,6 +39,26 @@ TorqueLimiter::TorqueLimiter(Eigen::VectorXd limits, TorqueLimitMode mode, Stack
 const TorqueLimitReport& TorqueLimiter::apply(const Eigen::VectorXd& g, const Eigen::MatrixXd& jbar,
                                               const Eigen::VectorXd& f,
                                               Eigen::Ref<Eigen::VectorXd> tau) {
+  return limit(g, tau, [&](int i, Eigen::VectorXd& share) {
+    const int o = layout_.offsets[i], mi = layout_.dims[i];
+    share.noalias() = jbar.middleRows(o, mi).transpose() * f.segment(o, mi);
+  });
+}
+
+const TorqueLimitReport& TorqueLimiter::apply_shares(const Eigen::VectorXd& base,
+                                                     const Eigen::MatrixXd& shares,
+                                                     Eigen::Ref<Eigen::VectorXd> tau) {
+  return limit(base, tau, [&](int i, Eigen::VectorXd& share) { share = shares.col(i); });
+}
+
+const TorqueLimitReport& TorqueLimiter::apply_clip(Eigen::Ref<Eigen::VectorXd> tau) {
+  HITRACK_ASSERT(mode_ != TorqueLimitMode::scale);
+  return limit(base_, tau, [](int, Eigen::VectorXd&) {});
+}
+
+template <class ShareOf>
+const TorqueLimitReport& TorqueLimiter::limit(const Eigen::VectorXd& base,
+                                              Eigen::Ref<Eigen::VectorXd> tau, ShareOf&& share_of) {
   report_ = TorqueLimitReport{};
   scales_.setOnes();
   if (mode_ == TorqueLimitMode::off) return report_;
@@ -51,11 +72,10 @@ const TorqueLimitReport& TorqueLimiter::apply(const Eigen::VectorXd& g, const Ei
   }
   if (mode_ == TorqueLimitMode::scale) {
     // top down: each share as large as the limits left by the shares above
-    // allow; a joint already beyond its limit (g alone) may only come back
-    base_ = g;
+    // allow; a joint already beyond its limit (the base alone) may only come back
+    base_ = base;
     for (int i = 0; i < layout_.count(); ++i) {
-      const int o = layout_.offsets[i], mi = layout_.dims[i];
-      share_.noalias() = jbar.middleRows(o, mi).transpose() * f.segment(o, mi);
+      share_of(i, share_);
       double s = 1.0;
       for (int j = 0; j < n; ++j) {
         const double c = share_(j);

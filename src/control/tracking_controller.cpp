@@ -3,7 +3,11 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "hitrack/baselines/damped_hierarchy.hpp"
 #include "hitrack/baselines/inverse_extended_jacobian.hpp"
+#include "hitrack/baselines/nullspace_projection_law.hpp"
+#include "hitrack/baselines/task_jacobians.hpp"
+#include "hitrack/baselines/weighted_tasks_law.hpp"
 #include "hitrack/common/enum_names.hpp"
 #include "hitrack/control/controller.hpp"
 #include "hitrack/control/hierarchy.hpp"
@@ -82,6 +86,26 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
       stack_(std::move(stack)),
       decomposition_(std::move(decomposition)),
       law_(law) {
+  setup(nullptr);
+}
+
+TrackingController::TrackingController(std::string name, std::shared_ptr<RobotModel> model,
+                                       std::vector<StackEntry> stack,
+                                       std::unique_ptr<TaskSpaceDecomposition> decomposition,
+                                       LawFactory make_law, const ControllerSettings& settings)
+    : name_(std::move(name)),
+      model_(std::move(model)),
+      stack_(std::move(stack)),
+      decomposition_(std::move(decomposition)),
+      law_(settings.law),
+      make_law_(make_law) {
+  if (!make_law_) throw std::invalid_argument("controller '" + name_ + "': no control law");
+  setup(&settings);
+}
+
+// The checks and sizes of both constructors; `settings` is given with a law
+// factory (the baselines), null for (20)/(22).
+void TrackingController::setup(const ControllerSettings* settings) {
   if (!model_) throw std::invalid_argument("controller '" + name_ + "': no robot model");
   if (stack_.empty()) throw std::invalid_argument("controller '" + name_ + "': the stack is empty");
   if (!decomposition_) throw std::invalid_argument("controller '" + name_ + "': no decomposition");
@@ -153,7 +177,15 @@ TrackingController::TrackingController(std::string name, std::shared_ptr<RobotMo
   J_.setZero(m, n);
   Jdot_.setZero(m, n);
   nn_.setZero(n, n);
-  tracking_law_ = std::make_unique<TrackingLaw>(n, L, law_gains, law_);
+  if (make_law_)
+    tracking_law_ = make_law_(n, L, law_gains, *settings);
+  else
+    tracking_law_ = std::make_unique<TrackingLaw>(n, L, law_gains, law_);
+  for (std::size_t i = 0; i < stack_.size(); ++i)
+    if (const char* why = tracking_law_->unsupported(law_gains[i].damping.size() != 0,
+                                                     law_gains[i].max_feedback_velocity))
+      throw std::invalid_argument("controller '" + name_ + "', task '" + stack_[i].task->name() +
+                                  "' (stack level " + std::to_string(i + 1) + "): " + why);
   // the law reads and writes buffers owned here and by the model, sized once
   law_inputs_.M = &model_->inertia();
   law_inputs_.C = &model_->coriolis();
@@ -226,8 +258,7 @@ StepStatus TrackingController::step(double t, const Eigen::Ref<const Eigen::Vect
   tracking_law_->evaluate(d, law_inputs_, law_outputs_);
   if (!diag_.tau.allFinite()) return finish(StepStatus::non_finite_output);
   diag_.tau_unlimited = diag_.tau;
-  diag_.torque_limit =
-      torque_limiter_->apply(model_->gravity(), d.jbar, tracking_law_->task_forces(), diag_.tau);
+  diag_.torque_limit = tracking_law_->limit(*torque_limiter_, d, law_inputs_, diag_.tau);
   return finish(d.total_rank < n ? StepStatus::degraded : StepStatus::ok);
 }
 
@@ -342,6 +373,8 @@ UpdateStatus TrackingController::set_gains(int level, const TaskGains& gains) {
   if (!(gains.max_feedback_velocity > 0.0) ||
       (from_lambda && (!(gains.damping_factor > 0.0) || !std::isfinite(gains.damping_factor))))
     return UpdateStatus::invalid_value;
+  if (tracking_law_->unsupported(!from_lambda, gains.max_feedback_velocity))
+    return UpdateStatus::invalid_value;
   tracking_law_->set_gains(level, gains.stiffness, gains.damping, gains.damping_factor,
                            gains.max_feedback_velocity);
   TaskGains& kept = stack_[level].gains;
@@ -365,6 +398,14 @@ UpdateStatus TrackingController::set_enabled(int level, bool on) {
   return UpdateStatus::ok;
 }
 
+UpdateStatus TrackingController::set_reference(int level, std::shared_ptr<Reference> reference) {
+  if (level < 0 || level >= static_cast<int>(stack_.size()) || bound_tasks_[level])
+    return UpdateStatus::invalid_level;
+  if (!reference || reference->dim() != stack_[level].task->dim()) return UpdateStatus::wrong_size;
+  stack_[level].reference = std::move(reference);
+  return UpdateStatus::ok;
+}
+
 bool TrackingController::enabled(int level) const {
   return level >= 0 && level < static_cast<int>(levels_.size()) && levels_[level].enabled;
 }
@@ -377,6 +418,10 @@ void TrackingController::configure(TorqueLimitMode mode, const Eigen::VectorXd& 
                                 " torque limits for " + std::to_string(n) + " joints");
   if (!(enable_blend_time > 0.0) || !std::isfinite(enable_blend_time))
     throw std::invalid_argument("controller '" + name_ + "': enable_blend_time must be > 0");
+  if (mode == TorqueLimitMode::scale && !tracking_law_->has_task_shares())
+    throw std::invalid_argument("controller '" + name_ + "': law '" + tracking_law_->name() +
+                                "' has no per-task torque shares to scale; use torque limit mode "
+                                "clip");
   torque_limiter_ = std::make_unique<TorqueLimiter>(
       limits.size() == 0 ? model_->effort_limit() : limits, mode, decomposition_->layout());
   enable_blend_time_ = enable_blend_time;
@@ -424,6 +469,65 @@ std::unique_ptr<TrackingController> make_inverse_tracker(std::shared_ptr<RobotMo
                                                &ControllerSettings::singular_tolerance);
 }
 
+namespace {
+
+// A baseline: its decomposition and its law (from the checked gains).
+std::unique_ptr<TrackingController> make_baseline(
+    const char* name, std::shared_ptr<RobotModel> model, std::vector<StackEntry> stack,
+    const ControllerSettings& settings,
+    std::unique_ptr<TaskSpaceDecomposition> (*decomposition)(int dof, StackLayout layout,
+                                                             const ControllerSettings&),
+    TrackingController::LawFactory law) {
+  if (!model) throw std::invalid_argument(std::string("make_controller: no robot model"));
+  auto dec = decomposition(model->dof(), StackLayout(dims_of(stack)), settings);
+  auto controller = std::make_unique<TrackingController>(name, std::move(model), std::move(stack),
+                                                         std::move(dec), law, settings);
+  controller->configure(settings.torque_limit_mode, settings.torque_limits,
+                        settings.enable_blend_time);
+  return controller;
+}
+
+std::unique_ptr<TaskSpaceDecomposition> damped_decomposition(int dof, StackLayout layout,
+                                                             const ControllerSettings& s) {
+  if (!(s.svd_threshold > 0.0))
+    throw std::invalid_argument("the damped controllers damp below svd_threshold: it must be > 0");
+  return std::make_unique<DampedHierarchy>(dof, std::move(layout), s.svd_threshold, s.damping);
+}
+
+std::unique_ptr<TaskSpaceDecomposition> task_jacobians(int dof, StackLayout layout,
+                                                       const ControllerSettings& s) {
+  return std::make_unique<TaskJacobians>(dof, std::move(layout), s.svd_threshold);
+}
+
+std::unique_ptr<StackLaw> proposed_law(int dof, const StackLayout& layout,
+                                       const std::vector<LawGains>& gains,
+                                       const ControllerSettings& s) {
+  return std::make_unique<TrackingLaw>(dof, layout, gains, s.law);
+}
+
+std::unique_ptr<StackLaw> nullspace_law(int dof, const StackLayout& layout,
+                                        const std::vector<LawGains>& gains,
+                                        const ControllerSettings&) {
+  return std::make_unique<NullSpaceProjectionLaw>(dof, layout, gains);
+}
+
+std::unique_ptr<StackLaw> weighted_law(int dof, const StackLayout& layout,
+                                       const std::vector<LawGains>& gains,
+                                       const ControllerSettings& s) {
+  return std::make_unique<WeightedTasksLaw>(
+      dof, layout, gains,
+      s.task_weights.empty() ? default_task_weights(layout.count()) : s.task_weights,
+      s.regularization);
+}
+
+}  // namespace
+
+const std::vector<std::string>& controller_kinds() {
+  static const std::vector<std::string> names{"hierarchical", "dietrich_ott", "hierarchical_damped",
+                                              "nullspace_dls", "soft_weighted"};
+  return names;
+}
+
 std::unique_ptr<TrackingController> make_controller(const std::string& name,
                                                     std::shared_ptr<RobotModel> model,
                                                     std::vector<StackEntry> stack,
@@ -432,8 +536,20 @@ std::unique_ptr<TrackingController> make_controller(const std::string& name,
     return make_hierarchical_tracker(std::move(model), std::move(stack), settings);
   if (name == "dietrich_ott")
     return make_inverse_tracker(std::move(model), std::move(stack), settings);
-  throw std::invalid_argument("unknown controller '" + name +
-                              "' (expected 'hierarchical' or 'dietrich_ott')");
+  if (name == "hierarchical_damped")
+    return make_baseline("hierarchical_damped", std::move(model), std::move(stack), settings,
+                         damped_decomposition, proposed_law);
+  if (name == "nullspace_dls")
+    return make_baseline("nullspace_dls", std::move(model), std::move(stack), settings,
+                         damped_decomposition, nullspace_law);
+  if (name == "soft_weighted")
+    return make_baseline("soft_weighted", std::move(model), std::move(stack), settings,
+                         task_jacobians, weighted_law);
+  const std::vector<std::string>& kinds = controller_kinds();
+  std::string expected;
+  for (std::size_t k = 0; k < kinds.size(); ++k)
+    expected += (k == 0 ? "'" : k + 1 < kinds.size() ? ", '" : " or '") + kinds[k] + "'";
+  throw std::invalid_argument("unknown controller '" + name + "' (expected " + expected + ")");
 }
 
 }  // namespace hitrack

@@ -59,10 +59,7 @@ int Scenario::task_dimension() const {
   return m;
 }
 
-const std::vector<std::string>& controller_names() {
-  static const std::vector<std::string> names{"hierarchical", "dietrich_ott"};
-  return names;
-}
+const std::vector<std::string>& controller_names() { return controller_kinds(); }
 
 namespace {
 
@@ -561,8 +558,8 @@ void read_controller(const YamlValue& v, Scenario& s) {
     return;
   }
   v.require_map("a controller name or a map with name, law, svd_threshold");
-  v.allow_keys(
-      {"name", "law", "svd_threshold", "singular_tolerance", "torque_limits", "enable_blend_time"});
+  v.allow_keys({"name", "law", "svd_threshold", "singular_tolerance", "torque_limits",
+                "enable_blend_time", "damping", "weights", "regularization"});
   if (auto n = v.find("name")) read_name(*n);
   if (auto l = v.find("law")) {
     const std::string law = l->text();
@@ -582,6 +579,20 @@ void read_controller(const YamlValue& v, Scenario& s) {
     s.controller_settings.singular_tolerance = t->positive_number();
   if (auto b = v.find("enable_blend_time"))
     s.controller_settings.enable_blend_time = b->positive_number();
+  // the baselines' parameters (make_controller() checks the weights' count
+  // against the stack)
+  if (auto d = v.find("damping")) s.controller_settings.damping = d->positive_number();
+  if (auto w = v.find("weights")) {
+    w->require_sequence(-1, "a list of task weights (one per stack level, each > 0)");
+    s.controller_settings.task_weights.clear();
+    for (int i = 0; i < w->size(); ++i)
+      s.controller_settings.task_weights.push_back(w->element(i).positive_number());
+  }
+  if (auto r = v.find("regularization")) {
+    s.controller_settings.regularization = r->number();
+    if (!(s.controller_settings.regularization >= 0))
+      r->fail("expected a regularization >= 0, got " + r->describe());
+  }
   // torque_limits: {mode: off | clip | scale, limits: urdf | [τ_max per joint]}
   if (auto tl = v.find("torque_limits")) {
     tl->require_map("torque limits (a map with mode and limits)");

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "hitrack/baselines/damped_hierarchy.hpp"
 #include "hitrack/control/hierarchy.hpp"
 #include "hitrack/math/orientation_error.hpp"
 #include "hitrack/tasks/bound_task.hpp"
@@ -15,6 +16,8 @@ namespace hitrack {
 double decomposition_threshold(const TrackingController& controller) {
   if (const auto* h = dynamic_cast<const Hierarchy*>(&controller.decomposition()))
     return h->threshold();
+  if (const auto* h = dynamic_cast<const DampedHierarchy*>(&controller.decomposition()))
+    return h->band();
   return 0.0;
 }
 
@@ -217,7 +220,7 @@ RunOutcome run_scenario(const Scenario& scenario, const RunOptions& options) {
   RunOutcome out;
   out.scenario = scenario.name;
   out.controller = controller->name();
-  out.law = to_string(controller->law());
+  out.law = controller->law_name();
   out.plant = plant->name();
   out.integrator = to_string(scenario.integrator);
   out.svd_threshold = decomposition_threshold(*controller);

@@ -26,9 +26,10 @@ def fig4d_arm():
     return hitrack.PlanarArm(links, gravity=0.0)
 
 
-def fig4d_controller():
+def fig4d_controller(name="hierarchical"):
     """Fig. 4 (d): x1 = (x, y) of the end effector, then x2 = q, both mapped
-    from one q_d (compatible references, footnote 3); K' = 100 E, D' = 5 Lambda."""
+    from one q_d (compatible references, footnote 3); K' = 100 E, D' = 5 Lambda;
+    the proposed controller or another of hitrack.controller_kinds()."""
     arm = fig4d_arm()
     qd = hitrack.WaypointTrajectory(
         [0.0, 2.0, 2.5, 4.5, 5.5],
@@ -42,7 +43,7 @@ def fig4d_controller():
         hitrack.StackEntry(joints, qd, gains),
     ]
     settings = hitrack.ControllerSettings(law=hitrack.ControlLaw.Decoupled, svd_threshold=0.05)
-    return hitrack.make_hierarchical_tracker(arm, stack, settings), qd
+    return hitrack.make_controller(name, arm, stack, settings), qd
 
 
 def fig6_controller(root):

@@ -37,6 +37,25 @@ def test_fig4d_stack_built_in_python_gives_the_scenario_torques_bit_for_bit(root
     assert run.log["ranks"][:, 0].min() == 1
 
 
+def test_every_baseline_built_in_python_gives_the_scenario_torques_bit_for_bit(root):
+    scenario = hitrack.load_scenario(str(root / "scenarios/fig4d.yaml"))
+    assert hitrack.controller_kinds() == ["hierarchical", "dietrich_ott", "hierarchical_damped",
+                                          "nullspace_dls", "soft_weighted"]
+    laws = {"hierarchical_damped": "decoupled", "nullspace_dls": "nullspace_projection",
+            "soft_weighted": "weighted_tasks"}
+    for name, law in laws.items():
+        run = scenario.run(controller=name)
+        assert run.completed, name
+        controller, _ = fig4d_controller(name)
+        assert controller.name == name and controller.law_name == law
+        tau = replay(controller, run.log)
+        assert np.array_equal(tau, run.log["tau"]), (name, np.abs(tau - run.log["tau"]).max())
+    settings = hitrack.ControllerSettings(damping=0.02, task_weights=[1.0, 0.5],
+                                          regularization=1e-6)
+    assert (settings.damping, settings.task_weights, settings.regularization) == (
+        0.02, [1.0, 0.5], 1e-6)
+
+
 def test_fig6_stack_built_in_python_gives_the_scenario_torques_bit_for_bit(root):
     run = hitrack.load_scenario(str(root / "scenarios/fig6.yaml")).run()
     assert run.completed and run.steps == 10001

@@ -14,8 +14,10 @@
 // Closed loop (21): Λ ṡ = −(Γ_d + D) s, ṽ = −K x̃ + s.
 //
 // The law itself is TrackingLaw (tracking_law.hpp). The proposed controller
-// uses the truncated hierarchy (Hierarchy); the baseline
-// of [13] uses InverseExtendedJacobian. Everything is sized at construction;
+// uses the truncated hierarchy (Hierarchy); the baseline of [13] uses
+// InverseExtendedJacobian. The other baselines (include/hitrack/baselines/)
+// bring their own decomposition and StackLaw behind the same step():
+// make_controller() lists them. Everything is sized at construction;
 // step() allocates nothing and never throws: it returns a status and leaves τ
 // finite (zero torque beyond gravity is never silently substituted: on a
 // non-ok status τ holds the last finite command and the caller decides).
@@ -121,6 +123,14 @@ struct ControllerSettings {
   double svd_threshold = 0.05;
   /// Baseline only: reciprocal condition number of J̄ below which it is singular.
   double singular_tolerance = 1e-6;
+  /// Damped baselines (hierarchical_damped, nullspace_dls): λ_max, the damping
+  /// at a zero singular value, > 0; singular values below `svd_threshold`
+  /// are damped (DampedHierarchy).
+  double damping = 0.05;
+  /// soft_weighted: one weight w_i > 0 per stack level; empty: 10^−(i−1).
+  std::vector<double> task_weights;
+  /// soft_weighted: ρ ≥ 0 on ‖q̈‖² (directions no task covers).
+  double regularization = 1e-9;
   /// Torque limits on the command (TorqueLimiter): off (the paper's law),
   /// clip or scale (priority-preserving).
   TorqueLimitMode torque_limit_mode = TorqueLimitMode::off;
@@ -159,6 +169,19 @@ class TrackingController {
   TrackingController(std::string name, std::shared_ptr<RobotModel> model,
                      std::vector<StackEntry> stack,
                      std::unique_ptr<TaskSpaceDecomposition> decomposition, ControlLaw law);
+  /// The same with another control law (a baseline's), built by `make_law`
+  /// from the checked gains.
+  /// @param make_law  n, the layout and the gains of every level → the law.
+  /// @throws std::invalid_argument as above, and for gains the law does not
+  ///         take (StackLaw::unsupported()).
+  /// @setup
+  using LawFactory = std::unique_ptr<StackLaw> (*)(int dof, const StackLayout& layout,
+                                                   const std::vector<LawGains>& gains,
+                                                   const ControllerSettings& settings);
+  TrackingController(std::string name, std::shared_ptr<RobotModel> model,
+                     std::vector<StackEntry> stack,
+                     std::unique_ptr<TaskSpaceDecomposition> decomposition, LawFactory make_law,
+                     const ControllerSettings& settings);
 
   /// Not copyable or movable: the law's inputs point into this object.
   TrackingController(const TrackingController&) = delete;
@@ -218,6 +241,15 @@ class TrackingController {
   /// @return ok or invalid_level.
   /// @realtime
   UpdateStatus set_enabled(int level, bool enabled);
+  /// Replaces the reference of stack level `level` from the next step on (a
+  /// new trajectory; no blend: the error jumps to that of the new reference).
+  /// @param level      0 … r − 1, not a BoundTask's level (it has its own).
+  /// @param reference  not null, of the task's dimension.
+  /// @return ok; invalid_level for a bad index or a bound task's level;
+  ///         wrong_size for a null reference or one of another dimension.
+  /// @realtime (moves a shared pointer; the old reference is released here
+  ///           unless someone else holds it)
+  UpdateStatus set_reference(int level, std::shared_ptr<Reference> reference);
   /// Whether stack level `level` is on (false for an invalid level).
   /// @realtime
   bool enabled(int level) const;
@@ -234,7 +266,11 @@ class TrackingController {
   void configure(TorqueLimitMode mode, const Eigen::VectorXd& limits, double enable_blend_time);
 
   const std::string& name() const { return name_; }
+  /// (20) or (22) for the proposed law and [13]; for the other baselines the
+  /// setting they were given (unused by them): law_name() says what runs.
   ControlLaw law() const { return law_; }
+  /// The running law's name: "decoupled", "feedforward", or a baseline's.
+  const char* law_name() const { return tracking_law_->name(); }
   const RobotModel& model() const { return *model_; }
   const std::vector<StackEntry>& stack() const { return stack_; }
   const StackLayout& layout() const { return decomposition_->layout(); }
@@ -259,6 +295,7 @@ class TrackingController {
     bool blending = false;
     double blend_start = 0.0;
   };
+  void setup(const ControllerSettings* settings);
   void write_level(int level, double t);
   void apply_enable_blend(int level, double t);
   void evaluate_free_motion(double t);
@@ -276,8 +313,9 @@ class TrackingController {
   Eigen::VectorXd qdd_free_, no_motion_;       // n, and empty
   Eigen::MatrixXd J_, Jdot_;                   // m×n
   Eigen::MatrixXd nn_;                         // n×n (Ṁ)
-  std::unique_ptr<TrackingLaw> tracking_law_;  // (20) or (22)
-  LawInputs law_inputs_;                       // pointers into model_, J_, diag_
+  std::unique_ptr<StackLaw> tracking_law_;     // (20), (22) or a baseline's
+  LawFactory make_law_ = nullptr;
+  LawInputs law_inputs_;  // pointers into model_, J_, diag_
   LawOutputs law_outputs_;
   Eigen::VectorXd tau_last_;  // n
 };
@@ -305,8 +343,20 @@ std::unique_ptr<TrackingController> make_hierarchical_tracker(
 std::unique_ptr<TrackingController> make_inverse_tracker(std::shared_ptr<RobotModel> model,
                                                          std::vector<StackEntry> stack,
                                                          const ControllerSettings& settings = {});
-/// By name: "hierarchical" (the proposed law) or "dietrich_ott" (the [13] baseline).
-/// @param name      "hierarchical" or "dietrich_ott".
+/// The names make_controller() takes, in this order.
+/// @setup
+const std::vector<std::string>& controller_kinds();
+/// By name:
+///  - "hierarchical": the proposed law (20)/(22) on the truncated hierarchy;
+///  - "dietrich_ott": the [13] baseline (m = n);
+///  - "hierarchical_damped": (20)/(22) on the damped hierarchy
+///    (DampedHierarchy: ε = svd_threshold, λ_max = damping);
+///  - "nullspace_dls": prioritised null-space projection at the acceleration
+///    level with damped least squares (NullSpaceProjectionLaw, same
+///    DampedHierarchy);
+///  - "soft_weighted": one weighted least squares over all tasks
+///    (WeightedTasksLaw: task_weights, regularization).
+/// @param name      one of controller_kinds().
 /// @param model     the robot model (n joints), shared; not null.
 /// @param stack     the r tasks in priority order with references and gains.
 /// @param settings  the law and the parameters of the decomposition.

@@ -74,11 +74,28 @@ class TorqueLimiter {
   /// @realtime
   const TorqueLimitReport& apply(const Eigen::VectorXd& g, const Eigen::MatrixXd& jbar,
                                  const Eigen::VectorXd& f, Eigen::Ref<Eigen::VectorXd> tau);
+  /// The same for a law whose τ = base + Σ_i share_i, with the shares given
+  /// (an acceleration-level law: base = g + C q̇, share_i = M Δq̈_i).
+  /// @param base    size n.
+  /// @param shares  n×r, column i the share of stack level i.
+  /// @param tau     the law's τ on input, the limited τ on output, size n.
+  /// @realtime
+  const TorqueLimitReport& apply_shares(const Eigen::VectorXd& base, const Eigen::MatrixXd& shares,
+                                        Eigen::Ref<Eigen::VectorXd> tau);
+  /// Off or clip only, for a law without task shares.
+  /// @param tau  the law's τ on input, the limited τ on output, size n.
+  /// @pre mode() is not scale.
+  /// @realtime
+  const TorqueLimitReport& apply_clip(Eigen::Ref<Eigen::VectorXd> tau);
   const TorqueLimitReport& report() const { return report_; }
   /// scale: every level's factor s_i at the last apply() (1 for clip and off).
   const Eigen::VectorXd& scales() const { return scales_; }
 
  private:
+  /// share_of(i, share) writes level i's share (n) into `share`.
+  template <class ShareOf>
+  const TorqueLimitReport& limit(const Eigen::VectorXd& base, Eigen::Ref<Eigen::VectorXd> tau,
+                                 ShareOf&& share_of);
   Eigen::VectorXd limits_;
   TorqueLimitMode mode_;
   StackLayout layout_;

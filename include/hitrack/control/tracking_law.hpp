@@ -23,6 +23,7 @@
 #include <Eigen/Core>
 
 #include "hitrack/control/stack_decomposition.hpp"
+#include "hitrack/control/stack_law.hpp"
 
 namespace hitrack {
 
@@ -31,38 +32,8 @@ enum class ControlLaw { Decoupled /* (20) */, Feedforward /* (22) */ };
 /// @realtime
 const char* to_string(ControlLaw law);
 
-/// Gains of one task, already checked: K′_i (m_i×m_i, ≻ 0) and either a fixed
-/// D′_i (m_i×m_i, ≻ 0) or D′_i = damping_factor·Λ_i (empty `damping`).
-struct LawGains {
-  Eigen::MatrixXd stiffness, damping;
-  double damping_factor = 5.0;
-  /// ρ_i on ‖K′_i Π_i x̃_i‖ (TaskGains::max_feedback_velocity); +inf: none.
-  double max_feedback_velocity = std::numeric_limits<double>::infinity();
-};
-
-/// What the law reads besides the decomposition, at the current instant.
-struct LawInputs {
-  const Eigen::MatrixXd* M = nullptr;      // n×n
-  const Eigen::MatrixXd* C = nullptr;      // n×n, Ṁ = C + Cᵀ
-  const Eigen::VectorXd* g = nullptr;      // n
-  const Eigen::VectorXd* qd = nullptr;     // n
-  const Eigen::MatrixXd* J = nullptr;      // m×n, stacked task Jacobians
-  const Eigen::MatrixXd* Jdot = nullptr;   // m×n, their J̇
-  const Eigen::VectorXd* xd_d = nullptr;   // m, ẋ_d
-  const Eigen::VectorXd* xdd_d = nullptr;  // m, ẍ_d
-  const Eigen::VectorXd* error = nullptr;  // m, x̃ = x ⊖ x_d
-};
-
-/// What the law writes: v, v_r, s (m) and τ (n).
-struct LawOutputs {
-  Eigen::VectorXd* v = nullptr;
-  Eigen::VectorXd* v_r = nullptr;
-  Eigen::VectorXd* s = nullptr;
-  Eigen::VectorXd* tau = nullptr;
-};
-
 /// Law (20) or (22) on a StackDecomposition, with its workspace sized once.
-class TrackingLaw {
+class TrackingLaw final : public StackLaw {
  public:
   /// `gains` has one entry per task of `layout`, sized like the task; they are
   /// not checked here (TrackingController does, with the task names).
@@ -79,14 +50,18 @@ class TrackingLaw {
   /// (20) or (22).
   /// @realtime
   ControlLaw law() const { return law_; }
-  /// Evaluates the law: v, v_r, s and τ from the decomposition and the inputs.
-  /// @param d    the decomposition at this instant (sizes m, n of the constructor).
-  /// @param in   M, C (n×n), g, q̇ (n), J, J̇ (m×n), ẋ_d, ẍ_d, x̃ (m).
-  /// @param out  v, v_r, s (m) and τ (n), written.
-  /// @pre Every pointer of `in` and `out` is non-null and points to an object
-  ///      of the size given; the outputs do not alias the inputs.
+  /// "decoupled" or "feedforward".
+  const char* name() const override { return to_string(law_); }
+  /// Evaluates the law: v, v_r, s and τ from the decomposition and the inputs
+  /// (StackLaw::evaluate()).
   /// @realtime
-  void evaluate(const StackDecomposition& d, const LawInputs& in, const LawOutputs& out);
+  void evaluate(const StackDecomposition& d, const LawInputs& in, const LawOutputs& out) override;
+  /// The limiter on τ = g + Σ J̄_iᵀ f_i, with the shares J̄_iᵀ f_i.
+  /// @realtime
+  const TorqueLimitReport& limit(TorqueLimiter& limiter, const StackDecomposition& d,
+                                 const LawInputs& in, Eigen::Ref<Eigen::VectorXd> tau) override {
+    return limiter.apply(*in.g, d.jbar, f_, tau);
+  }
   /// The task forces f of the last evaluate(), size m: τ = g + J̄ᵀ f, so
   /// J̄_iᵀ f_i is task i's share of the torque (what TorqueLimiter scales).
   /// @realtime
@@ -101,7 +76,7 @@ class TrackingLaw {
   /// @realtime
   void set_gains(int i, const Eigen::Ref<const Eigen::MatrixXd>& stiffness,
                  const Eigen::Ref<const Eigen::MatrixXd>& damping, double damping_factor,
-                 double max_feedback_velocity);
+                 double max_feedback_velocity) override;
 
  private:
   template <int N>

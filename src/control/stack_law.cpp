@@ -1,0 +1,7 @@
+#include "hitrack/control/stack_law.hpp"
+
+namespace hitrack {
+
+StackLaw::~StackLaw() = default;
+
+}  // namespace hitrack
