@@ -82,7 +82,7 @@ compare:
   - file: fig4d.yaml
     controllers: [hierarchical, hierarchical_damped, nullspace_dls, soft_weighted]
     title: "Fig. 4 (d), Cartesian position then joint coordinates: four controllers"
-    note: "Leakage: how much the Cartesian task's acceleration changes when the joint task's reference is offset by 0.1 rad. The strict hierarchy gives exactly the same command while the Cartesian task has full rank; near the stretched configuration (1.6-2.9 s) it hands the lost direction to the joint task, by design."
+    note: "Leakage: how much the Cartesian task's acceleration changes when the joint task's reference is offset by 0.1 rad. The strict hierarchies give exactly the same command while the Cartesian task has full rank; near the stretched configuration (1.6-2.9 s) they hand the lost direction to the joint task, by design. The damped hierarchy under law (20) spikes as it enters the damping band (docs/baselines.md); soft priorities leak everywhere."
   - file: fig6.yaml
     controllers: [hierarchical, hierarchical_damped, nullspace_dls, soft_weighted]
     title: "Fig. 6, seven levels on the iiwa 14: four controllers"

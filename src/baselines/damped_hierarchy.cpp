@@ -18,12 +18,14 @@ StackLayout small_tasks(StackLayout layout) {
 }
 }  // namespace
 
-DampedHierarchy::DampedHierarchy(int dof, StackLayout layout, double band, double max_damping)
+DampedHierarchy::DampedHierarchy(int dof, StackLayout layout, double band, double max_damping,
+                                 bool derivatives)
     : TaskSpaceDecomposition(dof, small_tasks(std::move(layout))),
       band_(band),
       max_damping_(max_damping),
+      derivatives_(derivatives),
       llt_(dof) {
-  for (int d : layout_.dims) inverse_.emplace_back(d, band, max_damping);
+  for (int d : layout_.dims) inverse_.emplace_back(d, band, max_damping, !derivatives);
   for (Eigen::MatrixXd* A : {&W_, &W_dot_, &P_, &P_dot_, &N_, &N_dot_, &nn_}) A->setZero(dof, dof);
   for (Eigen::MatrixXd* A : {&jbar_, &jbar_dot_, &jw_, &jw_dot_}) A->setZero(8, dof);
   for (Eigen::MatrixXd* A : {&K_, &K_dot_, &G_, &G_dot_}) A->setZero(8, 8);
@@ -62,8 +64,10 @@ bool DampedHierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     auto K = K_.topLeftCorner(mi, mi), K_dot = K_dot_.topLeftCorner(mi, mi);
     auto G = G_.topLeftCorner(mi, mi), G_dot = G_dot_.topLeftCorner(mi, mi);
     Jb.noalias() = J.middleRows(o, mi) * P_;  // (5)
-    Jb_dot.noalias() = Jdot.middleRows(o, mi) * P_;
-    Jb_dot.noalias() += J.middleRows(o, mi) * P_dot_;
+    if (derivatives_) {
+      Jb_dot.noalias() = Jdot.middleRows(o, mi) * P_;
+      Jb_dot.noalias() += J.middleRows(o, mi) * P_dot_;
+    }
     out.jbar.middleRows(o, mi) = Jb;
     // the floor of "no direction" relative to the task before projection
     // (directions a higher task took leave only round-off behind)
@@ -87,17 +91,23 @@ bool DampedHierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     out.largest_discarded[i] = discarded;
     if (inv.rank() == 0) continue;  // nothing to invert, nothing taken from P
     total += inv.rank();
+    auto Jp = out.jbar_pinv.middleCols(o, mi), Jp_dot = out.jbar_pinv_dot.middleCols(o, mi);
+    inv.inverse(G);
+    inv.projector(out.Pi.block(o, o, mi, mi));
+    Jp.noalias() = JW.transpose() * G;  // J̄^# = W J̄ᵀ K^#
+    if (!derivatives_) {                // (6) alone: P ← P − P J̄^# J̄
+      N_.noalias() = Jp * Jb;
+      nn_.noalias() = P_ * N_;
+      P_ -= nn_;
+      continue;
+    }
     // K̇ = (d(J̄) W + J̄ Ẇ) J̄ᵀ + J̄ W d(J̄)ᵀ
     JW_dot.noalias() = Jb_dot * W_;
     JW_dot.noalias() += Jb * W_dot_;
     K_dot.noalias() = JW_dot * Jb.transpose();
     K_dot.noalias() += JW * Jb_dot.transpose();
-    inv.inverse(G);
     inv.derivatives(K_dot, G_dot, out.Pi_dot.block(o, o, mi, mi));
-    inv.projector(out.Pi.block(o, o, mi, mi));
-    // J̄^# = W J̄ᵀ K^#, d(J̄^#) = (d(J̄) W + J̄ Ẇ)ᵀ K^# + W J̄ᵀ d(K^#)
-    auto Jp = out.jbar_pinv.middleCols(o, mi), Jp_dot = out.jbar_pinv_dot.middleCols(o, mi);
-    Jp.noalias() = JW.transpose() * G;
+    // d(J̄^#) = (d(J̄) W + J̄ Ẇ)ᵀ K^# + W J̄ᵀ d(K^#)
     Jp_dot.noalias() = JW_dot.transpose() * G;
     Jp_dot.noalias() += JW.transpose() * G_dot;
     // (6) and its derivative: N = J̄^# J̄, P ← P − P N, Ṗ ← Ṗ − Ṗ N − P Ṅ

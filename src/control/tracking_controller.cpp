@@ -494,6 +494,15 @@ std::unique_ptr<TaskSpaceDecomposition> damped_decomposition(int dof, StackLayou
   return std::make_unique<DampedHierarchy>(dof, std::move(layout), s.svd_threshold, s.damping);
 }
 
+// the null-space law uses J̄^# alone (no derivatives)
+std::unique_ptr<TaskSpaceDecomposition> damped_values(int dof, StackLayout layout,
+                                                      const ControllerSettings& s) {
+  if (!(s.svd_threshold > 0.0))
+    throw std::invalid_argument("the damped controllers damp below svd_threshold: it must be > 0");
+  return std::make_unique<DampedHierarchy>(dof, std::move(layout), s.svd_threshold, s.damping,
+                                           false);
+}
+
 std::unique_ptr<TaskSpaceDecomposition> task_jacobians(int dof, StackLayout layout,
                                                        const ControllerSettings& s) {
   return std::make_unique<TaskJacobians>(dof, std::move(layout), s.svd_threshold);
@@ -541,7 +550,7 @@ std::unique_ptr<TrackingController> make_controller(const std::string& name,
                          damped_decomposition, proposed_law);
   if (name == "nullspace_dls")
     return make_baseline("nullspace_dls", std::move(model), std::move(stack), settings,
-                         damped_decomposition, nullspace_law);
+                         damped_values, nullspace_law);
   if (name == "soft_weighted")
     return make_baseline("soft_weighted", std::move(model), std::move(stack), settings,
                          task_jacobians, weighted_law);

@@ -7,8 +7,8 @@
 
 namespace hitrack {
 
-DampedGramInverse::DampedGramInverse(int dim, double band, double max_damping)
-    : dim_(dim), band_(band), max_damping_(max_damping), eig_(dim) {
+DampedGramInverse::DampedGramInverse(int dim, double band, double max_damping, bool values_only)
+    : dim_(dim), band_(band), max_damping_(max_damping), values_only_(values_only), eig_(dim) {
   if (dim < 1 || dim > kCapacity)
     throw std::invalid_argument("DampedGramInverse: dimension must be 1 ... 8, got " +
                                 std::to_string(dim));
@@ -66,7 +66,7 @@ void DampedGramInverse::decompose(const Eigen::Ref<const Eigen::MatrixXd>& K,
   floor_ = 1e-12 * std::max({0.0, input_.trace(), reference_trace});
   const double e2 = band_ * band_;
   for (int a = 0; a < dim_; ++a) {
-    f_(a) = filter(mu_(a));
+    f_(a) = values_only_ && !(mu_(a) > floor_) ? 0.0 : filter(mu_(a));
     g_(a) = std::max(mu_(a), 0.0) * f_(a);
     if (mu_(a) > floor_) {
       ++rank_;

@@ -122,8 +122,12 @@ bool PriorityLeakageProbe::full_rank(const TrackingController& c, int level) con
   } else if (const auto* g = dynamic_cast<const GatedTask*>(&task)) {
     if (g->coefficient() == 0.0) asked = 0;
   }
-  const std::vector<int>& ranks = c.diagnostics().ranks;
-  return level < static_cast<int>(ranks.size()) && ranks[level] == asked;
+  // and none of those rows damped or dropped: no singular value below the
+  // threshold (a damped decomposition counts its damped directions in its
+  // rank, the truncated one reports 0 here whenever its rank is full)
+  const ControllerDiagnostics& d = c.diagnostics();
+  return level < static_cast<int>(d.ranks.size()) && d.ranks[level] == asked &&
+         (asked == 0 || d.largest_discarded[level] == 0.0);
 }
 
 bool PriorityLeakageProbe::same_active_rows(const TrackingController& a,

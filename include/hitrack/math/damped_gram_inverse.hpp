@@ -43,9 +43,14 @@ class DampedGramInverse {
   /// @param dim          k (1 ≤ k ≤ 8), e.g. the rows m_i of a task.
   /// @param band         ε (> 0): singular values σ = √μ below it are damped.
   /// @param max_damping  λ_max (> 0): the damping λ at σ = 0.
+  /// @param values_only  for a user of inverse() alone (no derivatives):
+  ///                     eigenvalues below the floor get f = 0 instead of
+  ///                     1/λ_max², which keeps the round-off of A ᵀu ≈ 0 on
+  ///                     those directions out of Aᵀ K^# (derivatives() is then
+  ///                     not that of a smooth function where one appears).
   /// @throws std::invalid_argument for k outside 1 … 8 or ε, λ_max not finite and > 0.
   /// @setup
-  DampedGramInverse(int dim, double band, double max_damping);
+  DampedGramInverse(int dim, double band, double max_damping, bool values_only = false);
   int dim() const { return dim_; }
   double band() const { return band_; }
   double max_damping() const { return max_damping_; }
@@ -89,6 +94,7 @@ class DampedGramInverse {
 
   int dim_;
   double band_, max_damping_;
+  bool values_only_;
   double floor_ = 0.0;
   int rank_ = 0, damped_ = 0;
   Small input_, U_, H_, X_;
