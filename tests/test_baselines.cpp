@@ -69,8 +69,8 @@ TEST(DampedGramInverse, FilterIsTheInverseAboveTheBandAndBoundedBelowIt) {
   EXPECT_DOUBLE_EQ(inv.filter(e2), 1.0 / e2);
   EXPECT_NEAR(inv.filter(e2 * (1 - 1e-9)), 1.0 / e2, 1e-6 / e2);  // continuous at ε²
   // its slope is not: −(1 − λ_max²/ε²)/ε⁴ below the edge, −1/ε⁴ above
-  EXPECT_NEAR(inv.filter_derivative(e2 * (1 - 1e-9)),
-              -(1 - kDamping * kDamping / e2) / (e2 * e2), 1e-5 / (e2 * e2));
+  EXPECT_NEAR(inv.filter_derivative(e2 * (1 - 1e-9)), -(1 - kDamping * kDamping / e2) / (e2 * e2),
+              1e-5 / (e2 * e2));
   EXPECT_DOUBLE_EQ(inv.filter_derivative(e2), -1.0 / (e2 * e2));
   // σ f(σ²) = σ/(σ² + λ²) → 0 at σ → 0 instead of 1/σ
   EXPECT_NEAR(inv.filter(1e-10), 1.0 / (kDamping * kDamping), 1e-3);
@@ -270,8 +270,8 @@ TEST(DampedHierarchy, DerivativesMatchCentralDifferences) {
                        p.damped_directions() == c.damped_directions() &&
                        m.damped_directions() == c.damped_directions();
       const StackDecomposition &rp = p.result(), &rm = m.result();
-      pinv_error = std::min(pinv_error, max_abs(c.result().jbar_pinv_dot -
-                                                (rp.jbar_pinv - rm.jbar_pinv) / (2 * h)));
+      pinv_error = std::min(
+          pinv_error, max_abs(c.result().jbar_pinv_dot - (rp.jbar_pinv - rm.jbar_pinv) / (2 * h)));
       pi_error = std::min(pi_error, max_abs(c.result().Pi_dot - (rp.Pi - rm.Pi) / (2 * h)));
     }
     if (near || !same_partition) continue;
@@ -524,7 +524,8 @@ TEST(Controller, SetReferenceReplacesALevelsTrajectory) {
 TEST(Baselines, Fig4dClosedLoops) {
   Scenario s = load_scenario(std::string(HITRACK_SOURCE_DIR) + "/scenarios/fig4d.yaml");
   double proposed_max_tau = 0.0;
-  for (const char* name : {"hierarchical", "hierarchical_damped", "nullspace_dls", "soft_weighted"}) {
+  for (const char* name :
+       {"hierarchical", "hierarchical_damped", "nullspace_dls", "soft_weighted"}) {
     const bool damped = std::string(name) == "hierarchical_damped";
     Scenario run = s;
     if (damped) run.simulation.dt = 1e-4;

@@ -20,12 +20,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_test_support.hpp"
 #include "hitrack/io/demo_manifest.hpp"
 #include "hitrack/io/scenario.hpp"
 #include "hitrack/io/scenario_run.hpp"
 #include "hitrack/study/controller_comparison.hpp"
 #include "hitrack/tools/plot_runner.hpp"
-#include "cli_test_support.hpp"
 #include "test_support.hpp"
 
 namespace hitrack {

@@ -16,8 +16,7 @@ TaskAccelerationTargets::TaskAccelerationTargets(StackLayout layout,
     set_gains(i, gains.at(i).stiffness, gains.at(i).damping_factor);
 }
 
-const char* TaskAccelerationTargets::unsupported(bool fixed_damping,
-                                                 double max_feedback_velocity) {
+const char* TaskAccelerationTargets::unsupported(bool fixed_damping, double max_feedback_velocity) {
   if (fixed_damping)
     return "a fixed damping D' is a term of laws (20)/(22); the acceleration-level baselines take "
            "D' = c Lambda (damping_factor) as the pole c";

@@ -77,7 +77,7 @@ class DampedHierarchy final : public TaskSpaceDecomposition {
   std::vector<DampedGramInverse> inverse_;  // per task
   Eigen::LLT<Eigen::MatrixXd> llt_;
   Eigen::MatrixXd W_, W_dot_, P_, P_dot_, N_, N_dot_, nn_;  // n×n
-  Eigen::MatrixXd jbar_, jbar_dot_, jw_, jw_dot_;          // 8×n (first m_i rows used)
+  Eigen::MatrixXd jbar_, jbar_dot_, jw_, jw_dot_;           // 8×n (first m_i rows used)
   Eigen::MatrixXd K_, K_dot_, G_, G_dot_;                   // 8×8
 };
 
