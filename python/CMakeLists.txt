@@ -23,7 +23,7 @@ pybind11_add_module(hitrack_python
   src/bind_tasks.cpp
   src/run_log.cpp)
 hitrack_target_warnings(hitrack_python)
-target_link_libraries(hitrack_python PRIVATE hitrack_tools nlohmann_json::nlohmann_json)
+target_link_libraries(hitrack_python PRIVATE hitrack_tools hitrack_study nlohmann_json::nlohmann_json)
 target_include_directories(hitrack_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 # The package in the build tree: build/python/hitrack/ holds the extension and

@@ -13,6 +13,7 @@
 #include "hitrack/sim/model_plant.hpp"
 #include "hitrack/sim/mujoco_plant.hpp"
 #include "hitrack/sim/simulator.hpp"
+#include "hitrack/study/controller_comparison.hpp"
 #include "run_log.hpp"
 
 namespace hitrack::python {
@@ -253,6 +254,29 @@ void bind_scenario(py::module_& m) {
       py::arg("yaml_text"), py::arg("source_name") = "<string>", py::arg("base_directory") = ".",
       "A scenario from YAML text; relative paths are resolved against base_directory.");
   m.def("controller_names", &controller_names);
+  m.def(
+      "compare",
+      [](const Scenario& s, const std::vector<std::string>& controllers, bool leakage,
+         double leakage_offset, int leakage_every, const std::string& out) {
+        ComparisonOptions options;
+        options.leakage.enabled = leakage;
+        options.leakage.offset = leakage_offset;
+        options.leakage.every = leakage_every;
+        options.record_series = !out.empty();
+        ControllerComparison comparison;
+        {
+          py::gil_scoped_release release;
+          comparison = compare_controllers(s, controllers, options);
+          if (!out.empty()) write_comparison(out, comparison);
+        }
+        return py::module_::import("json").attr("loads")(comparison_json(comparison));
+      },
+      py::arg("scenario"), py::arg("controllers"), py::arg("leakage") = true,
+      py::arg("leakage_offset") = 0.1, py::arg("leakage_every") = 1, py::arg("out") = "",
+      "Runs the scenario once per controller (`hitrack compare`, docs/compare.md) and returns "
+      "the table of comparison.json as a dict; with out (an existing folder) also writes "
+      "comparison.json/.csv/.md and each controller's leakage.csv there (no run folders, no "
+      "plots). ScenarioError for a controller that cannot run the stack.");
   m.def(
       "make_scenario_controller",
       [](const Scenario& s, const std::string& override_name) {

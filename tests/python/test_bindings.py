@@ -56,6 +56,23 @@ def test_every_baseline_built_in_python_gives_the_scenario_torques_bit_for_bit(r
         0.02, [1.0, 0.5], 1e-6)
 
 
+def test_compare_from_python_gives_the_tables_numbers(root, tmp_path):
+    scenario = hitrack.load_scenario(str(root / "scenarios/fig4d.yaml"))
+    table = hitrack.compare(scenario, ["hierarchical", "soft_weighted"], out=str(tmp_path))
+    assert [c["name"] for c in table["controllers"]] == ["hierarchical", "soft_weighted"]
+    for entry in table["controllers"]:
+        # the same numbers as a plain run of that controller
+        run = scenario.run(controller=entry["name"], log=False)
+        assert entry["completed"] == run.completed
+        assert entry["max_abs_tau"] == run.max_abs_tau
+        assert entry["tasks"][0]["final_error"] == run.summary["tasks"][0]["final_error"]
+    strict, soft = (c["tasks"][0]["leakage"] for c in table["controllers"])
+    assert strict["max_full_rank"] <= 1e-9 and soft["max_full_rank"] > 1.0
+    assert (tmp_path / "comparison.json").exists() and (tmp_path / "comparison.md").exists()
+    with pytest.raises(hitrack.ScenarioError, match="dietrich_ott"):
+        hitrack.compare(scenario, ["dietrich_ott"])
+
+
 def test_fig6_stack_built_in_python_gives_the_scenario_torques_bit_for_bit(root):
     run = hitrack.load_scenario(str(root / "scenarios/fig6.yaml")).run()
     assert run.completed and run.steps == 10001
