@@ -322,9 +322,12 @@ TEST(Comparison, EveryListedControllerThatBuildsCanBeCompared) {
     EXPECT_TRUE(c.controllers[k].tasks[0].leakage.measured);
     EXPECT_GT(c.controllers[k].tasks[0].leakage.steps, 0) << names[k];
   }
-  // the strict ones: round-off at full rank
+  // the strict ones: round-off at full rank (the damped ones are strict
+  // wherever nothing is damped, which is what "at full rank" counts)
   for (const ControllerRun& run : c.controllers) {
-    if (run.name == "hierarchical" || run.name == "dietrich_ott") {
+    if (run.name == "hierarchical" || run.name == "dietrich_ott" ||
+        run.name == "hierarchical_damped" || run.name == "nullspace_dls") {
+      EXPECT_GT(run.tasks[0].leakage.full_rank_steps, 0) << run.name;
       EXPECT_LE(run.tasks[0].leakage.max_full_rank, 1e-9) << run.name;
     }
   }

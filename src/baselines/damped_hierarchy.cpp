@@ -80,7 +80,9 @@ bool DampedHierarchy::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     out.ranks[i] = inv.rank();
     damped_ += inv.damped();
     double retained = std::numeric_limits<double>::infinity(), discarded = 0.0;
-    for (int a = 0; a < mi; ++a) {
+    // over the directions above round-off (the first rank() eigenvalues), as
+    // the truncated hierarchy reports them
+    for (int a = 0; a < inv.rank(); ++a) {
       const double mu = inv.eigenvalues()(a), sigma = std::sqrt(std::max(mu, 0.0));
       if (mu >= e2)
         retained = std::min(retained, sigma);

@@ -7,13 +7,15 @@
 namespace hitrack {
 
 TaskJacobians::TaskJacobians(int dof, StackLayout layout, double band)
-    : TaskSpaceDecomposition(dof, std::move(layout)), band_(band), stacked_(dof) {
+    : TaskSpaceDecomposition(dof, std::move(layout)), band_(band), llt_(dof), stacked_(dof) {
   int largest = 1;
   for (int d : layout_.dims) {
     gram_.emplace_back(d);
     largest = std::max(largest, d);
   }
   K_.setZero(largest, largest);
+  W_.setZero(dof, dof);
+  JW_.setZero(largest, dof);
   H_.setZero(dof, dof);
   result_.Pi.setIdentity();
 }
@@ -24,10 +26,16 @@ bool TaskJacobians::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
                             const Eigen::Ref<const Eigen::MatrixXd>& /*Jdot*/) {
   StackDecomposition& out = result_;
   out.jbar = J;
+  llt_.compute(M);
+  if (llt_.info() != Eigen::Success || !M.allFinite()) return false;
+  W_.setIdentity();
+  llt_.solveInPlace(W_);  // M⁻¹
   for (int i = 0; i < layout_.count(); ++i) {
     const int o = layout_.offsets[i], mi = layout_.dims[i];
     auto K = K_.topLeftCorner(mi, mi);
-    K.noalias() = J.middleRows(o, mi) * J.middleRows(o, mi).transpose();
+    auto JW = JW_.topRows(mi);
+    JW.noalias() = J.middleRows(o, mi) * W_;
+    K.noalias() = JW * J.middleRows(o, mi).transpose();  // (J_i R⁻¹)(J_i R⁻¹)ᵀ
     TruncatedGramPinv& gram = gram_[i];
     gram.decompose(K);
     const Eigen::VectorXd& mu = gram.eigenvalues();
@@ -53,7 +61,7 @@ bool TaskJacobians::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
   const double floor = 1e-12 * std::max(mu(dof_ - 1), 0.0);
   out.total_rank = 0;
   for (int a = 0; a < dof_; ++a) out.total_rank += mu(a) > floor ? 1 : 0;
-  return M.allFinite();
+  return true;
 }
 
 }  // namespace hitrack

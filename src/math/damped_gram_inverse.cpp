@@ -7,15 +7,26 @@
 
 namespace hitrack {
 
-DampedGramInverse::DampedGramInverse(int dim, double band, double max_damping, bool values_only)
-    : dim_(dim), band_(band), max_damping_(max_damping), values_only_(values_only), eig_(dim) {
-  if (dim < 1 || dim > kCapacity)
-    throw std::invalid_argument("DampedGramInverse: dimension must be 1 ... 8, got " +
+namespace {
+// checked before the fixed-capacity solver is sized with it
+int small_dimension(int dim) {
+  if (dim < 1 || dim > 8)
+    throw std::invalid_argument("damped inverse: a task of 1 ... 8 rows, got " +
                                 std::to_string(dim));
+  return dim;
+}
+}  // namespace
+
+DampedGramInverse::DampedGramInverse(int dim, double band, double max_damping, bool values_only)
+    : dim_(small_dimension(dim)),
+      band_(band),
+      max_damping_(max_damping),
+      values_only_(values_only),
+      eig_(dim_) {
   if (!(band > 0.0) || !std::isfinite(band))
-    throw std::invalid_argument("DampedGramInverse: the damping band must be finite and > 0");
+    throw std::invalid_argument("damped inverse: the band (svd_threshold) must be finite and > 0");
   if (!(max_damping > 0.0) || !std::isfinite(max_damping))
-    throw std::invalid_argument("DampedGramInverse: the damping must be finite and > 0");
+    throw std::invalid_argument("damped inverse: the damping (lambda_max) must be finite and > 0");
   input_.setZero(dim, dim);
   U_.setZero(dim, dim);
   H_.setZero(dim, dim);
@@ -45,7 +56,8 @@ void DampedGramInverse::decompose(const Eigen::Ref<const Eigen::MatrixXd>& K,
                                   double reference_trace) {
   rank_ = damped_ = 0;
   input_ = K;
-  if (!input_.allFinite()) {  // no direction at all
+  finite_ = input_.allFinite();
+  if (!finite_) {  // no direction at all
     mu_.setZero();
     U_.setIdentity();
     floor_ = 0.0;
@@ -103,6 +115,11 @@ void DampedGramInverse::spectral_derivative(F&& f, FPrime&& f_prime,
 void DampedGramInverse::derivatives(const Eigen::Ref<const Eigen::MatrixXd>& Kdot,
                                     Eigen::Ref<Eigen::MatrixXd> inverse_dot,
                                     Eigen::Ref<Eigen::MatrixXd> projector_dot) {
+  if (!finite_) {  // K^# = Π = 0 after a non-finite K, and so are their derivatives
+    inverse_dot.setZero();
+    projector_dot.setZero();
+    return;
+  }
   X_ = Kdot;  // into fixed capacity first: the products then need no heap temporary
   H_.noalias() = U_.transpose() * X_ * U_;
   spectral_derivative([&](int a) { return f_(a); },

@@ -156,7 +156,9 @@ void PriorityLeakageProbe::observe(double t, const TrackingController& primary, 
   for (int i = 0; i < r; ++i) {
     if (!instances_[i]) continue;
     LevelLeakage& L = levels_[i];
-    if (!solvable) {
+    // a level switched off has no priority (and J_i is not what the
+    // controller uses for it): not compared
+    if (!solvable || !primary.enabled(i)) {
       ++L.skipped_steps;
       continue;
     }

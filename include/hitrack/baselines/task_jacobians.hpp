@@ -4,9 +4,11 @@
 // Π = E). It reports what the controller's diagnostics show for every
 // decomposition: the rank of each J_i and of the stacked J (singular values
 // above a round-off floor, 1e-12 of the largest squared), and the singular
-// value of each J_i closest to ε from either side, as Hierarchy reports them
-// for J̄_i R⁻¹ (here unweighted, as the weighted least squares sees them).
+// value of each J_i R⁻¹ (M = RᵀR) closest to ε from either side, as Hierarchy
+// reports them for J̄_i R⁻¹ (here without a projection: the same numbers for a
+// first task, so that a comparison's "full rank" means the same for both).
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 #include "hitrack/control/stack_decomposition.hpp"
@@ -22,7 +24,7 @@ class TaskJacobians final : public TaskSpaceDecomposition {
   /// @param band    ε for smallest_retained / largest_discarded (≥ 0).
   /// @setup
   TaskJacobians(int dof, StackLayout layout, double band);
-  /// @return true (false only for a non-finite M).
+  /// @return true; false if the Cholesky factorisation of M fails.
   /// @realtime
   bool compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
                const Eigen::Ref<const Eigen::MatrixXd>& Mdot,
@@ -32,7 +34,9 @@ class TaskJacobians final : public TaskSpaceDecomposition {
  private:
   double band_;
   std::vector<TruncatedGramPinv> gram_;  // per task
-  Eigen::MatrixXd K_, H_;                // 8×8 scratch ... m_i×m_i, n×n
+  Eigen::LLT<Eigen::MatrixXd> llt_;      // of M
+  Eigen::MatrixXd W_, JW_;               // M⁻¹ (n×n), J_i M⁻¹ (largest m_i × n)
+  Eigen::MatrixXd K_, H_;                // largest m_i squared, n×n
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> stacked_;
 };
 

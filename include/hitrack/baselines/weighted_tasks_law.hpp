@@ -41,8 +41,11 @@ class WeightedTasksLaw final : public StackLaw {
   WeightedTasksLaw(int dof, StackLayout layout, const std::vector<LawGains>& gains,
                    std::vector<double> weights, double regularization);
   const char* name() const override { return "weighted_tasks"; }
-  /// τ is NaN (the controller's non_finite_output) when the normal matrix is
-  /// not positive definite (ρ = 0 and the tasks do not cover every joint).
+  /// τ is NaN (the controller's non_finite_output) when the Cholesky
+  /// factorisation of the normal matrix fails (ρ = 0 and a joint direction no
+  /// task covers, exactly). A nearly singular one (ρ tiny, a task at a
+  /// singularity) is solved as it is: large accelerations, as weighted least
+  /// squares without damping gives them (Fig. 4 (c): docs/baselines.md).
   /// @realtime
   void evaluate(const StackDecomposition& d, const LawInputs& in, const LawOutputs& out) override;
   /// Off or clip (no task shares).

@@ -95,6 +95,7 @@ class DampedGramInverse {
   int dim_;
   double band_, max_damping_;
   bool values_only_;
+  bool finite_ = true;
   double floor_ = 0.0;
   int rank_ = 0, damped_ = 0;
   Small input_, U_, H_, X_;
