@@ -520,8 +520,8 @@ TEST(Controller, SetReferenceReplacesALevelsTrajectory) {
 // proposed controller's. The damped hierarchy under law (20) is stiff near
 // the singular pass (docs/baselines.md: inside the band both tasks act on the
 // damped direction, and (20) assumes J_1 J̄_2^# = 0): at the scenario's
-// dt = 1 ms it completes with a 3e3 N m spike (other λ_max diverge), at
-// 0.1 ms with 385 N m; it is run at 0.1 ms here, where the errors are pinned.
+// dt = 1 ms it completes with a 3e3 N m spike (λ_max = 0.01 diverges), as at
+// 0.1 ms; it is run at 0.1 ms here, where its errors are pinned.
 TEST(Baselines, Fig4dClosedLoops) {
   Scenario s = load_scenario(std::string(HITRACK_SOURCE_DIR) + "/scenarios/fig4d.yaml");
   double proposed_max_tau = 0.0;
