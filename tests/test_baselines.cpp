@@ -520,16 +520,15 @@ TEST(Controller, SetReferenceReplacesALevelsTrajectory) {
 // proposed controller's. The damped hierarchy under law (20) is stiff near
 // the singular pass (docs/baselines.md: inside the band both tasks act on the
 // damped direction, and (20) assumes J_1 J̄_2^# = 0): at the scenario's
-// dt = 1 ms it completes with a 3e3 N m spike (λ_max = 0.01 diverges), as at
-// 0.1 ms; it is run at 0.1 ms here, where its errors are pinned.
+// dt = 1 ms it completes with a 3e3 N m spike (λ_max = 0.01 diverges; a
+// finer dt does not remove it): its errors are pinned, its torque is not.
 TEST(Baselines, Fig4dClosedLoops) {
-  Scenario s = load_scenario(std::string(HITRACK_SOURCE_DIR) + "/scenarios/fig4d.yaml");
+  const Scenario s = load_scenario(std::string(HITRACK_SOURCE_DIR) + "/scenarios/fig4d.yaml");
   double proposed_max_tau = 0.0;
   for (const char* name :
        {"hierarchical", "hierarchical_damped", "nullspace_dls", "soft_weighted"}) {
     const bool damped = std::string(name) == "hierarchical_damped";
-    Scenario run = s;
-    if (damped) run.simulation.dt = 1e-4;
+    const Scenario& run = s;
     RunOptions options;
     options.controller = name;
     double initial = -1.0;
