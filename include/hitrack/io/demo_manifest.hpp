@@ -31,7 +31,7 @@ struct DemoEntry {
   std::optional<bool> expect_completed;
 };
 
-/// One comparison of the demo (`hitrack compare` into DIR/compare/<name>/).
+/// One comparison of the demo (`hitrack compare` into `DIR/compare/NAME/`).
 struct DemoComparison {
   std::string name, file, title, note;
   std::vector<std::string> controllers;

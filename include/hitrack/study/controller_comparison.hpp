@@ -300,12 +300,12 @@ std::string comparison_csv(const ControllerComparison& comparison);
 /// @setup
 std::string comparison_markdown(const ControllerComparison& comparison);
 /// A controller's leakage per step: t, then per measured level
-/// "<task>.leakage" and "<task>.full_rank" (1/0) columns.
+/// "TASK.leakage" and "TASK.full_rank" (1/0) columns.
 /// @setup
 std::string leakage_csv(const ControllerRun& run);
 
 /// Writes comparison.json, comparison.csv, comparison.md into `directory`
-/// and, where recorded, <directory>/<controller>/leakage.csv.
+/// and, where recorded, `directory/CONTROLLER/leakage.csv`.
 /// @param directory   an existing folder.
 /// @param comparison  the result.
 /// @throws std::runtime_error if a file cannot be written.
