@@ -549,3 +549,25 @@ TEST(Baselines, Fig4dClosedLoops) {
   }
   EXPECT_GT(proposed_max_tau, 1.0);
 }
+
+// The null-space law's torque shares (M Δq̈_i over g + C q̇): scaled from the
+// top down they sum back to the law's τ where nothing needs scaling, and keep
+// every joint within its limit where something does.
+TEST(NullSpaceProjectionLaw, TorqueSharesScaleWithinTheLimits) {
+  std::mt19937 rng(43);
+  RoomyStack s = roomy_stack(rng, 0.0);
+  const Eigen::Vector4d q(0.3, 0.8, -0.6, 0.4), qd(0.5, -0.4, 0.3, 0.2);
+  Eigen::VectorXd tau_free(4), tau(4);
+  auto unlimited = make_controller("nullspace_dls", s.arm, s.entries);
+  unlimited->step(0.2, q, qd, tau_free);
+  ControllerSettings settings;
+  settings.torque_limit_mode = TorqueLimitMode::scale;
+  settings.torque_limits = 0.5 * tau_free.cwiseAbs().maxCoeff() * Eigen::VectorXd::Ones(4);
+  auto limited = make_controller("nullspace_dls", s.arm, s.entries, settings);
+  limited->step(0.2, q, qd, tau);
+  EXPECT_TRUE(limited->diagnostics().torque_limit.exceeded);
+  EXPECT_GE(limited->diagnostics().torque_limit.first_scaled_level, 0);
+  EXPECT_LE(tau.cwiseAbs().maxCoeff(), settings.torque_limits(0) * (1 + 1e-12));
+  EXPECT_LT((limited->diagnostics().tau_unlimited - tau_free).norm(),
+            1e-12 * std::max(1.0, tau_free.norm()));
+}

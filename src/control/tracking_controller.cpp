@@ -487,20 +487,15 @@ std::unique_ptr<TrackingController> make_baseline(
   return controller;
 }
 
+// the damped hierarchy, with its derivatives for (20)/(22), without them for
+// the null-space law (which uses J̄^# alone)
+template <bool Derivatives>
 std::unique_ptr<TaskSpaceDecomposition> damped_decomposition(int dof, StackLayout layout,
                                                              const ControllerSettings& s) {
   if (!(s.svd_threshold > 0.0))
     throw std::invalid_argument("the damped controllers damp below svd_threshold: it must be > 0");
-  return std::make_unique<DampedHierarchy>(dof, std::move(layout), s.svd_threshold, s.damping);
-}
-
-// the null-space law uses J̄^# alone (no derivatives)
-std::unique_ptr<TaskSpaceDecomposition> damped_values(int dof, StackLayout layout,
-                                                      const ControllerSettings& s) {
-  if (!(s.svd_threshold > 0.0))
-    throw std::invalid_argument("the damped controllers damp below svd_threshold: it must be > 0");
   return std::make_unique<DampedHierarchy>(dof, std::move(layout), s.svd_threshold, s.damping,
-                                           false);
+                                           Derivatives);
 }
 
 std::unique_ptr<TaskSpaceDecomposition> task_jacobians(int dof, StackLayout layout,
@@ -547,10 +542,10 @@ std::unique_ptr<TrackingController> make_controller(const std::string& name,
     return make_inverse_tracker(std::move(model), std::move(stack), settings);
   if (name == "hierarchical_damped")
     return make_baseline("hierarchical_damped", std::move(model), std::move(stack), settings,
-                         damped_decomposition, proposed_law);
+                         damped_decomposition<true>, proposed_law);
   if (name == "nullspace_dls")
     return make_baseline("nullspace_dls", std::move(model), std::move(stack), settings,
-                         damped_values, nullspace_law);
+                         damped_decomposition<false>, nullspace_law);
   if (name == "soft_weighted")
     return make_baseline("soft_weighted", std::move(model), std::move(stack), settings,
                          task_jacobians, weighted_law);

@@ -56,8 +56,8 @@ class NullSpaceProjectionLaw final : public StackLaw {
 
  private:
   TaskAccelerationTargets targets_;
-  Eigen::VectorXd qdd_, dq_, base_, r_;  // n, n, n, m
-  Eigen::MatrixXd shares_;               // n×r
+  Eigen::VectorXd qdd_, base_, r_;  // n, n, m
+  Eigen::MatrixXd dq_, shares_;     // n×r: Δq̈_i per level, and M Δq̈_i for scaling
 };
 
 }  // namespace hitrack
