@@ -91,6 +91,20 @@ MUTATIONS = [
         "factor path of K⁺: the correction for nonzero discarded eigenvalues set to zero",
     ),
     Mutation(
+        "full_rank_inverse_derivative_sign",
+        "src/control/hierarchy_kernel.hpp",
+        "      Kpd.noalias() = -Kp * KdKp;",
+        "      Kpd.noalias() = Kp * KdKp;",
+        "hierarchy, nothing discarded: d(K⁻¹) = +K⁻¹ K̇ K⁻¹ (sign flipped)",
+    ),
+    Mutation(
+        "one_dof_pinv_derivative_drops_term",
+        "src/control/hierarchy_kernel.hpp",
+        "  const VecM Kpd_a = nu / lambda - (2.0 * ab / (lambda * lambda)) * a;",
+        "  const VecM Kpd_a = nu / lambda;",
+        "hierarchy, one DoF left: the −2(aᵀb) a/λ² term of d(K⁺) a dropped",
+    ),
+    Mutation(
         "law22_vr_feedforward_uses_v",
         "src/control/tracking_law.cpp",
         "    L.p.noalias() += Jpi * v_r;\n    L.p_dot.noalias() += Jpdi * v_r;",

@@ -72,13 +72,17 @@ class HierarchyKernel final : public HierarchyKernelBase {
   /// `free` is the freedom left, updated.
   template <int Mi>
   void decompose_task(int i, int& free, StackDecomposition& out);
+  /// The same for a task on the factor path with one DoF left (d = 1), in
+  /// closed form (Fig. 6's and a pose + posture stack's joint task).
+  template <int Mi>
+  void decompose_one_dof(int i, int& free, StackDecomposition& out);
   /// Q_{i+1}, Q̇_{i+1} from Q_i, Q̇_i and task i's factors (6).
   template <int Mi = Eigen::Dynamic>
   void update_projector(int i, int rank);
   /// Forms the last task's Q_r, Q̇_r if the last compute() left them out.
   void complete_projectors();
   template <typename Retained>
-  void remove_from_basis(const Retained& YU, int free);
+  void remove_from_basis(const Retained& S, int free);
 
   int dof_;
   const StackLayout layout_;
@@ -87,8 +91,9 @@ class HierarchyKernel final : public HierarchyKernelBase {
   Eigen::LLT<MatNN> llt_;
   MatNN R_, Rinv_, Rinv_dot_, X_, nn_;  // n×n
   MatNN Z_, C_;                         // basis of range(Q) (right columns), scratch
-  MatNN YU_, S_;            // Y_i U_𝓡 and Y_i U_𝓡 Λ_𝓡^(−1/2) (first rank columns)
+  MatNN S_;  // n×rank: S Sᵀ = Y_i K_i⁺ Y_iᵀ, range(S) = Y_i's retained directions
   MatXN A_, scratch_rows_;  // max m_i × n: B_i Z, scratch
+  MatNX one_dof_;           // n×5: the n-vectors of decompose_one_dof()
   MatXN JR_, JRdot_;        // m×n: B = J R⁻¹ and Ḃ for the whole stack
   Vector<MatNN> Q_, Qdot_;  // r+1 weighted projectors
   std::vector<TruncatedGramPinv> gram_;
@@ -104,10 +109,11 @@ HierarchyKernel<N>::HierarchyKernel(int dof, const StackLayout& layout, double t
     : dof_(dof), layout_(layout), threshold_(threshold), llt_(dof) {
   const int n = dof, r = layout_.count();
   HITRACK_DEMAND(N == Eigen::Dynamic || N == dof);
-  for (MatNN* A : {&R_, &Rinv_, &Rinv_dot_, &X_, &nn_, &Z_, &C_, &YU_, &S_}) A->setZero(n, n);
+  for (MatNN* A : {&R_, &Rinv_, &Rinv_dot_, &X_, &nn_, &Z_, &C_, &S_}) A->setZero(n, n);
   int largest = 1;
   for (int mi : layout_.dims) largest = std::max(largest, mi);
   A_.setZero(largest, n);
+  one_dof_.setZero(n, 5);
   scratch_rows_.setZero(largest, n);
   jbar_dot_rows_.setZero(largest, n);
   JR_.setZero(layout_.total, n);
@@ -285,6 +291,9 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   const bool factor = d >= 1 && d < mi && d <= TruncatedGramPinv::kSmallCapacity;
   auto z = [&](int k) { return Z_.col(n - d + k); };                           // z_k (n)
   auto col = [&](MatXN& S, int k) { return S.col(k).template head<Mi>(mi); };  // (m_i)
+  if constexpr (Mi != Eigen::Dynamic) {
+    if (factor && d == 1) return decompose_one_dof<Mi>(i, free, out);
+  }
   auto A = A_.topLeftCorner(mi, d);
   if (factor)
     for (int k = 0; k < d; ++k) col(A_, k).noalias() = B * z(k);
@@ -301,7 +310,10 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   // Round-off floor: eigenvalues of K_i below max(m_i, n)·u·‖J_i R⁻¹‖² are
   // indistinguishable from zero (J̄_i is pure round-off once Q_{i−1} ≈ 0).
   TruncatedGramPinv& g = gram_[i];
-  if (Y.squaredNorm() < threshold_ * threshold_) {
+  constexpr bool kFullRankPath =
+      Mi != Eigen::Dynamic && Mi >= 2 && Mi <= TruncatedGramPinv::kSmallCapacity;
+  const bool spent_now = Y.squaredNorm() < threshold_ * threshold_;
+  if (spent_now) {
     // tr K_i = ‖Y_i‖² < ε² bounds every eigenvalue: the rank is 0, and only the
     // eigenvalues are needed, for the diagnostics (Fig. 6: φ_XYZ while β φ_ZYZ
     // holds the orientation)
@@ -337,12 +349,24 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
       ++factored;
     } else {
       set_product(K, Y.transpose(), Y);
-      g.decompose(K);
+      // A task compiled for its m_i (2, 3, 6, n ≤ 8) asks for the eigenvalues first: if
+      // none is discarded, K_i⁺ = K_i⁻¹ comes from a Cholesky factor below, and
+      // the eigenvectors are never needed (the same eigenvalues, so the same rank)
+      if (kFullRankPath)
+        g.decompose_eigenvalues(K);
+      else
+        g.decompose(K);
     }
   }
   const double largest = std::max(B.squaredNorm(), g.eigenvalues()(0));
   const double floor = std::max(mi, n) * std::numeric_limits<double>::epsilon() * largest;
-  const int rank = g.truncate(std::max(threshold_ * threshold_, floor));
+  const double cut = std::max(threshold_ * threshold_, floor);
+  int rank = g.truncate(cut);
+  const bool full_rank = kFullRankPath && !factor && rank == mi && !spent_now;
+  if (kFullRankPath && !factor && !spent_now && !full_rank) {
+    g.decompose(K);  // something is discarded: the eigen-basis formulas need U
+    rank = g.truncate(cut);
+  }
   out.ranks[i] = rank;
   out.smallest_retained[i] =
       rank > 0 ? std::sqrt(g.eigenvalues()(rank - 1)) : std::numeric_limits<double>::infinity();
@@ -356,17 +380,45 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
     return;
   }
   out.total_rank += rank;
-  // Y_i U_𝓡: the retained directions, norms √λ_a (column by column: rank ≤ m_i)
-  auto YU = YU_.leftCols(rank);
-  for (int k = 0; k < rank; ++k)
-    YU_.col(k).noalias() = Y * g.retained_eigenvectors().col(k).template head<Mi>(mi);
-
   // K_i⁺, d(K_i⁺), Π_i = K_i K_i⁺ and Π̇_i; the off-diagonal blocks of Π vanish by (10)
   auto Pi = out.Pi.template block<Mi, Mi>(o, o, mi, mi);
   auto Pi_dot = out.Pi_dot.template block<Mi, Mi>(o, o, mi, mi);
-  g.pinv(Kp);
-  g.projector(Pi);
-  g.derivatives(Kd, Kpd, Pi_dot);
+  // S: n×rank with S Sᵀ = Y_i K_i⁺ Y_iᵀ and range(S) = the retained directions,
+  // for Q_i (6) and the basis update
+  auto S = S_.leftCols(rank);
+  if constexpr (kFullRankPath) {
+    if (full_rank) {
+      // Nothing discarded (every eigenvalue of K_i above the cut, the common case
+      // away from singularities): K_i = L Lᵀ, K_i⁺ = K_i⁻¹, d(K_i⁻¹) = −K_i⁻¹ K̇_i K_i⁻¹,
+      // Π_i = E, Π̇_i = 0 — the eigen-basis formulas with 𝓓 empty — and
+      // S = Y_i L⁻ᵀ, all at the compile-time m_i.
+      const Eigen::LLT<MatMM> llt(K);
+      Kp = llt.solve(MatMM::Identity());
+      const MatMM KdKp = Kd * Kp;
+      Kpd.noalias() = -Kp * KdKp;
+      Pi.setIdentity();
+      Pi_dot.setZero();
+      // S Lᵀ = Y_i column by column (forward substitution on n-vectors; Eigen's
+      // triangular solve of a matrix right-hand side allocates its blocks)
+      const MatMM L = llt.matrixL();
+      for (int j = 0; j < mi; ++j) {
+        S_.col(j) = Y.col(j);
+        for (int k = 0; k < j; ++k) S_.col(j) -= L(j, k) * S_.col(k);
+        S_.col(j) /= L(j, j);
+      }
+    }
+  }
+  if (!full_rank) {
+    // Y_i U_𝓡 Λ_𝓡^(−1/2): the retained directions, normalised (column by
+    // column: rank ≤ m_i)
+    for (int k = 0; k < rank; ++k) {
+      S_.col(k).noalias() = Y * g.retained_eigenvectors().col(k).template head<Mi>(mi);
+      S_.col(k) /= std::sqrt(g.eigenvalues()(k));
+    }
+    g.pinv(Kp);
+    g.projector(Pi);
+    g.derivatives(Kd, Kpd, Pi_dot);
+  }
 
   // (J̄_i R⁻¹)⁺ = Y_i K_i⁺ and its derivative; J̄_i⁺ = R⁻¹ Y_i K_i⁺ (2)
   auto pinv = jbar_pinv.template block<N, Mi>(0, o, n, mi);
@@ -423,7 +475,10 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   // Π_i Y_iᵀ is kept for jbar_dot().
   Eigen::Map<Eigen::Matrix<double, Mi, N>> PiYt(PiYt_[i].data(), mi, n);
   auto jbar = out.jbar.template block<Mi, N>(o, 0, mi, n);
-  if (factor) {  // Π_i Y_iᵀ = Σ (Π_i a_k) z_kᵀ, Π_i Y_iᵀ R = Σ (Π_i a_k)(Rᵀ z_k)ᵀ
+  if (full_rank) {  // Π_i = E
+    PiYt = Y.transpose();
+    set_product(jbar, PiYt, R_);
+  } else if (factor) {  // Π_i Y_iᵀ = Σ (Π_i a_k) z_kᵀ, Π_i Y_iᵀ R = Σ (Π_i a_k)(Rᵀ z_k)ᵀ
     PiYt.setZero();
     jbar.setZero();
     for (int k = 0; k < d; ++k) {
@@ -439,8 +494,102 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   }
 
   // the basis of what is left, last: the products above read Z as it was
-  if (i + 1 < r && rank < free) remove_from_basis(YU, free);
+  if (i + 1 < r && rank < free) remove_from_basis(S, free);
   free = std::max(free - rank, 0);  // rank ≤ free up to round-off; never negative
+}
+
+template <int N>
+template <int Mi>
+void HierarchyKernel<N>::decompose_one_dof(int i, int& free, StackDecomposition& out) {
+  // One DoF left: range(Q_{i−1}) = span(z), Q_{i−1} = z zᵀ, so Y_i = z aᵀ with
+  // a = B_i z, K_i = a aᵀ has the single eigenvalue λ = ‖a‖² (u = a/√λ) and the
+  // rest of its spectrum is exactly zero. With b = Ẏ_iᵀ z, K̇_i = b aᵀ + a bᵀ,
+  // and TruncatedGramPinv's factor formulas with r = d = 1 become
+  //   Π_i = a aᵀ/λ,   Π̇_i = (ν aᵀ + a νᵀ)/λ,   ν = (E − Π_i) b,
+  //   K_i⁺ = a aᵀ/λ²,  d(K_i⁺) a = ν/λ − 2 (aᵀb) a/λ²,
+  // so every product of the task is an outer product of an n- and an m_i-vector.
+  using VecM = Eigen::Matrix<double, Mi, 1>;
+  using MatNM = Eigen::Matrix<double, N, Mi>;
+  const int n = dof_, r = layout_.count(), o = layout_.offsets[i], mi = layout_.dims[i];
+  const MatNN& Qd = Qdot_[i];
+  Eigen::Map<MatNM> Y(Y_[i].data(), n, mi), Yd(Ydot_[i].data(), n, mi), W(W_[i].data(), n, mi),
+      Wd(Wdot_[i].data(), n, mi);
+  Eigen::Map<MatNX> jbar_pinv(out.jbar_pinv.data(), n, layout_.total),
+      jbar_pinv_dot(out.jbar_pinv_dot.data(), n, layout_.total);
+  const auto B = JR_.template block<Mi, N>(o, 0, mi, n);
+  const auto Bd = JRdot_.template block<Mi, N>(o, 0, mi, n);
+  const auto z = Z_.col(n - 1);
+  const VecM a = B * z;
+  const double lambda = a.squaredNorm();  // = ‖Y_i‖², tr K_i
+  Y.noalias() = z * a.transpose();
+  // the truncation and its round-off floor as in decompose_task()
+  const double largest = std::max(B.squaredNorm(), lambda);
+  const double floor = std::max(mi, n) * std::numeric_limits<double>::epsilon() * largest;
+  if (!(lambda > std::max(threshold_ * threshold_, floor))) {  // rank 0 (or not finite)
+    ++spent;
+    clear_task(i, out);
+    out.largest_discarded[i] = lambda > floor ? std::sqrt(lambda) : 0.0;
+    return;
+  }
+  ++factored;
+  out.ranks[i] = 1;
+  out.smallest_retained[i] = std::sqrt(lambda);
+  out.largest_discarded[i] = 0.0;  // the other eigenvalues are exactly zero
+  out.total_rank += 1;
+
+  // Ẏ_i = Q̇_{i−1} B_iᵀ + Q_{i−1} Ḃ_iᵀ = Q̇_{i−1} B_iᵀ + z (Ḃ_i z)ᵀ
+  set_product(Yd, Qd, B.transpose());
+  const VecM bdz = Bd * z;
+  Yd.noalias() += z * bdz.transpose();
+  const VecM b = Yd.transpose() * z;
+  const double ab = a.dot(b);
+  const VecM nu = b - (ab / lambda) * a;
+  const VecM Kpd_a = nu / lambda - (2.0 * ab / (lambda * lambda)) * a;  // d(K_i⁺) a
+
+  auto Pi = out.Pi.template block<Mi, Mi>(o, o, mi, mi);
+  auto Pi_dot = out.Pi_dot.template block<Mi, Mi>(o, o, mi, mi);
+  Pi.noalias() = a * (a / lambda).transpose();
+  Pi_dot.noalias() = nu * (a / lambda).transpose();
+  Pi_dot.noalias() += (a / lambda) * nu.transpose();
+
+  // W = Y_i K_i⁺ = z aᵀ/λ, Ẇ = Ẏ_i K_i⁺ + Y_i d(K_i⁺) = (Ẏ_i a) aᵀ/λ² + z (d(K_i⁺) a)ᵀ;
+  // J̄_i⁺ = R⁻¹ W, d(J̄_i⁺) = d(R⁻¹) W + R⁻¹ Ẇ (2)
+  const VecM a_l = a / lambda, a_ll = a_l / lambda;
+  auto Yda = one_dof_.col(0), Rz = one_dof_.col(1), Rdz = one_dof_.col(2), RYda = one_dof_.col(3);
+  Yda.noalias() = Yd * a;
+  W.noalias() = z * a_l.transpose();
+  Wd.noalias() = Yda * a_ll.transpose();
+  Wd.noalias() += z * Kpd_a.transpose();
+  Rz.noalias() = Rinv_ * z;
+  Rdz.noalias() = Rinv_dot_ * z;
+  RYda.noalias() = Rinv_ * Yda;
+  auto pinv = jbar_pinv.template block<N, Mi>(0, o, n, mi);
+  auto pinv_dot = jbar_pinv_dot.template block<N, Mi>(0, o, n, mi);
+  pinv.noalias() = Rz * a_l.transpose();
+  pinv_dot.noalias() = Rdz * a_l.transpose();
+  pinv_dot.noalias() += RYda * a_ll.transpose();
+  pinv_dot.noalias() += Rz * Kpd_a.transpose();
+
+  // (6): with the ranks adding up to n, Q_i = Q̇_i = 0 (Proposition 3);
+  // otherwise (the ranks above fell short of n − 1) S = Y_i u/√λ = z
+  S_.col(0) = z;
+  if (out.total_rank >= n) {
+    Q_[i + 1].setZero();
+    Qdot_[i + 1].setZero();
+  } else if (i + 1 < r) {
+    update_projector<Mi>(i, 1);
+  } else {
+    last_rank_ = 1;
+  }
+
+  // Π_i Y_iᵀ = a zᵀ and the truncated J̄_i = Π_i Y_iᵀ R = a (Rᵀ z)ᵀ
+  Eigen::Map<Eigen::Matrix<double, Mi, N>> PiYt(PiYt_[i].data(), mi, n);
+  auto jbar = out.jbar.template block<Mi, N>(o, 0, mi, n);
+  auto Rtz = one_dof_.col(4);
+  Rtz.noalias() = R_.transpose() * z;
+  PiYt.noalias() = a * z.transpose();
+  jbar.noalias() = a * Rtz.transpose();
+  free = std::max(free - 1, 0);  // nothing left to remove from the basis
 }
 
 template <int N>
@@ -450,12 +599,9 @@ void HierarchyKernel<N>::update_projector(int i, int rank) {
   const int n = dof_, mi = layout_.dims[i];
   const Eigen::Map<const MatNM> Y(Y_[i].data(), n, mi), Yd(Ydot_[i].data(), n, mi),
       W(W_[i].data(), n, mi), Wd(Wdot_[i].data(), n, mi);
-  // S S ᵀ as `rank` outer products s_k s_kᵀ, s_k = Y_i u_k / √λ_k
+  // S Sᵀ (S_ as decompose_task() left it) as `rank` outer products s_k s_kᵀ
   Q_[i + 1] = Q_[i];
-  for (int k = 0; k < rank; ++k) {
-    S_.col(k) = YU_.col(k) / std::sqrt(gram_[i].eigenvalues()(k));
-    Q_[i + 1].noalias() -= S_.col(k) * S_.col(k).transpose();
-  }
+  for (int k = 0; k < rank; ++k) Q_[i + 1].noalias() -= S_.col(k) * S_.col(k).transpose();
   Qdot_[i + 1] = Qdot_[i];
   subtract_product(Qdot_[i + 1], Wd, Y.transpose());
   subtract_product(Qdot_[i + 1], W, Yd.transpose());
@@ -463,16 +609,16 @@ void HierarchyKernel<N>::update_projector(int i, int rank) {
 
 template <int N>
 template <typename Retained>
-void HierarchyKernel<N>::remove_from_basis(const Retained& YU, int free) {
-  // The retained directions of the task, Y_i U_𝓡 (orthogonal columns of norm
-  // √λ_a ≥ ε), in the coordinates of Z: C = Zᵀ Y_i U_𝓡 (free×rank). Householder
+void HierarchyKernel<N>::remove_from_basis(const Retained& S, int free) {
+  // The retained directions of the task, the columns of S (independent, within
+  // range(Z)), in the coordinates of Z: C = Zᵀ S (free×rank). Householder
   // reflections H with Hᵀ C = [R; 0] give Z H, whose first `rank` columns span
   // them and whose last free − rank columns span what is left.
-  const int rank = static_cast<int>(YU.cols());
+  const int rank = static_cast<int>(S.cols());
   auto C = C_.topLeftCorner(free, rank);
   const int first = dof_ - free;  // Z = Z_.rightCols(free) starts at this column
   for (int k = 0; k < rank; ++k)
-    for (int j = 0; j < free; ++j) C(j, k) = Z_.col(first + j).dot(YU.col(k));
+    for (int j = 0; j < free; ++j) C(j, k) = Z_.col(first + j).dot(S.col(k));
   // H = E − τ v vᵀ, v = (1, essential), applied to the columns of C right of k
   // and to the columns k… of Z, one n-vector at a time (fixed size)
   for (int k = 0; k < rank; ++k) {
