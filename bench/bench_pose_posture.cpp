@@ -193,8 +193,7 @@ void tasks(benchmark::State& state) {
       const int o = L.offsets[i], mi = L.dims[i];
       s.stack[i].task->update(*s.model, t);
       x.segment(o, mi) = s.stack[i].task->value();
-      s.stack[i].reference->evaluate(t, xd.segment(o, mi), xdv.segment(o, mi),
-                                     xdd.segment(o, mi));
+      s.stack[i].reference->evaluate(t, xd.segment(o, mi), xdv.segment(o, mi), xdd.segment(o, mi));
       s.stack[i].task->difference(x.segment(o, mi), xd.segment(o, mi), err.segment(o, mi));
     }
     benchmark::DoNotOptimize(err.data());
