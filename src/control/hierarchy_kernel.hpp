@@ -72,8 +72,9 @@ class HierarchyKernel final : public HierarchyKernelBase {
   /// `free` is the freedom left, updated.
   template <int Mi>
   void decompose_task(int i, int& free, StackDecomposition& out);
-  /// The same for a task on the factor path with one DoF left (d = 1), in
-  /// closed form (Fig. 6's and a pose + posture stack's joint task).
+  /// The same for a task on the factor path with one DoF left (d = 1) and a
+  /// compile-time m_i, in closed form (Fig. 6's and a pose + posture stack's
+  /// joint task in the kernel compiled for n = 7).
   template <int Mi>
   void decompose_one_dof(int i, int& free, StackDecomposition& out);
   /// Q_{i+1}, Q̇_{i+1} from Q_i, Q̇_i and task i's factors (6).
@@ -349,9 +350,10 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
       ++factored;
     } else {
       set_product(K, Y.transpose(), Y);
-      // A task compiled for its m_i (2, 3, 6, n ≤ 8) asks for the eigenvalues first: if
-      // none is discarded, K_i⁺ = K_i⁻¹ comes from a Cholesky factor below, and
-      // the eigenvectors are never needed (the same eigenvalues, so the same rank)
+      // A task compiled for its m_i (2, 3, 6, and n in the kernels for n = 6, 7)
+      // asks for the eigenvalues first: if none is discarded, K_i⁺ = K_i⁻¹ comes
+      // from a Cholesky factor below, and the eigenvectors are never needed (the
+      // same eigenvalues, so the same rank)
       if (kFullRankPath)
         g.decompose_eigenvalues(K);
       else
@@ -362,7 +364,7 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   const double floor = std::max(mi, n) * std::numeric_limits<double>::epsilon() * largest;
   const double cut = std::max(threshold_ * threshold_, floor);
   int rank = g.truncate(cut);
-  const bool full_rank = kFullRankPath && !factor && rank == mi && !spent_now;
+  bool full_rank = kFullRankPath && !factor && rank == mi && !spent_now;
   if (kFullRankPath && !factor && !spent_now && !full_rank) {
     g.decompose(K);  // something is discarded: the eigen-basis formulas need U
     rank = g.truncate(cut);
@@ -387,12 +389,20 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   // for Q_i (6) and the basis update
   auto S = S_.leftCols(rank);
   if constexpr (kFullRankPath) {
+    // Nothing discarded (every eigenvalue of K_i above the cut, the common case
+    // away from singularities): K_i = L Lᵀ, K_i⁺ = K_i⁻¹, d(K_i⁻¹) = −K_i⁻¹ K̇_i K_i⁻¹,
+    // Π_i = E, Π̇_i = 0 — the eigen-basis formulas with 𝓓 empty — and
+    // S = Y_i L⁻ᵀ, all at the compile-time m_i.
+    Eigen::LLT<MatMM> llt;
+    if (full_rank && llt.compute(K).info() != Eigen::Success) {
+      // not positive definite to working precision (possible only with a cut
+      // near round-off, ε = 0): the eigen-basis formulas below instead, from
+      // the same eigenvalues and so the same rank
+      full_rank = false;
+      g.decompose(K);
+      g.truncate(cut);
+    }
     if (full_rank) {
-      // Nothing discarded (every eigenvalue of K_i above the cut, the common case
-      // away from singularities): K_i = L Lᵀ, K_i⁺ = K_i⁻¹, d(K_i⁻¹) = −K_i⁻¹ K̇_i K_i⁻¹,
-      // Π_i = E, Π̇_i = 0 — the eigen-basis formulas with 𝓓 empty — and
-      // S = Y_i L⁻ᵀ, all at the compile-time m_i.
-      const Eigen::LLT<MatMM> llt(K);
       Kp = llt.solve(MatMM::Identity());
       const MatMM KdKp = Kd * Kp;
       Kpd.noalias() = -Kp * KdKp;
@@ -522,16 +532,20 @@ void HierarchyKernel<N>::decompose_one_dof(int i, int& free, StackDecomposition&
   const VecM a = B * z;
   const double lambda = a.squaredNorm();  // = ‖Y_i‖², tr K_i
   Y.noalias() = z * a.transpose();
-  // the truncation and its round-off floor as in decompose_task()
+  // counted as decompose_task() counts: spent if tr K_i < ε², else factored
+  if (lambda < threshold_ * threshold_)
+    ++spent;
+  else
+    ++factored;
+  // the truncation and its round-off floor as in decompose_task(); a non-finite
+  // a (an infinite entry of J_i included) has rank 0, as decompose_factor() gives
   const double largest = std::max(B.squaredNorm(), lambda);
   const double floor = std::max(mi, n) * std::numeric_limits<double>::epsilon() * largest;
-  if (!(lambda > std::max(threshold_ * threshold_, floor))) {  // rank 0 (or not finite)
-    ++spent;
+  if (!a.allFinite() || !(lambda > std::max(threshold_ * threshold_, floor))) {
     clear_task(i, out);
-    out.largest_discarded[i] = lambda > floor ? std::sqrt(lambda) : 0.0;
+    out.largest_discarded[i] = a.allFinite() && lambda > floor ? std::sqrt(lambda) : 0.0;
     return;
   }
-  ++factored;
   out.ranks[i] = 1;
   out.smallest_retained[i] = std::sqrt(lambda);
   out.largest_discarded[i] = 0.0;  // the other eigenvalues are exactly zero
@@ -548,7 +562,8 @@ void HierarchyKernel<N>::decompose_one_dof(int i, int& free, StackDecomposition&
 
   auto Pi = out.Pi.template block<Mi, Mi>(o, o, mi, mi);
   auto Pi_dot = out.Pi_dot.template block<Mi, Mi>(o, o, mi, mi);
-  Pi.noalias() = a * (a / lambda).transpose();
+  const VecM u = a / std::sqrt(lambda);
+  Pi.noalias() = u * u.transpose();  // exactly symmetric
   Pi_dot.noalias() = nu * (a / lambda).transpose();
   Pi_dot.noalias() += (a / lambda) * nu.transpose();
 
@@ -599,7 +614,8 @@ void HierarchyKernel<N>::update_projector(int i, int rank) {
   const int n = dof_, mi = layout_.dims[i];
   const Eigen::Map<const MatNM> Y(Y_[i].data(), n, mi), Yd(Ydot_[i].data(), n, mi),
       W(W_[i].data(), n, mi), Wd(Wdot_[i].data(), n, mi);
-  // S Sᵀ (S_ as decompose_task() left it) as `rank` outer products s_k s_kᵀ
+  // S Sᵀ = Y_i K_i⁺ Y_iᵀ as `rank` outer products s_k s_kᵀ, S_ as decompose_task()
+  // left it: Y_i U_𝓡 Λ_𝓡^(−1/2), Y_i L⁻ᵀ (nothing discarded) or z (one DoF left)
   Q_[i + 1] = Q_[i];
   for (int k = 0; k < rank; ++k) Q_[i + 1].noalias() -= S_.col(k) * S_.col(k).transpose();
   Qdot_[i + 1] = Qdot_[i];

@@ -30,8 +30,9 @@
 // eigenvectors of AᵀA included) and w_j = A v_j = √λ_j u_j for those d − r,
 //   Σ_{j∈𝓓} u_j u_jᵀ / (λ_a − λ_j) = N / λ_a + Σ_{j<d, j∈𝓓} w_j w_jᵀ / ((λ_a − λ_j) λ_a),
 // since 1/(λ_a − λ_j) = 1/λ_a + λ_j/((λ_a − λ_j) λ_a) and λ_j = 0 on the null space.
-// One-row problems (k = 1, or d = 1 on the factor path) are solved in closed
-// form: λ = K or ‖A‖², d(K⁺) = −K̇/λ², Π̇ = 0; with nothing discarded (rank k)
+// One-row problems are solved in closed form (k = 1: λ = K, d(K⁺) = −K̇/λ²,
+// Π̇ = 0), and so is the eigenvalue of a factor with d = 1 (λ = ‖A‖²; its
+// derivatives are the factor formulas above); with nothing discarded (rank k)
 // the derivatives are those of the inverse, d(K⁻¹) = −K⁻¹ K̇ K⁻¹, Π̇ = 0 (the
 // formulas above with 𝓓 empty).
 // A non-finite K (or A) gives no retained eigenvalue (rank 0), on both paths.
@@ -69,8 +70,10 @@ class TruncatedGramPinv {
   /// @pre 1 ≤ d ≤ min(k, 8) and A has k rows (checked by HITRACK_ASSERT only).
   /// @realtime
   void decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>& A);
-  /// Eigenvalues only (the same eigenvalues() as decompose()), for a K known to
-  /// have none above the cut (e.g. tr K below it): rank 0 after truncate().
+  /// Eigenvalues only: the same eigenvalues() as decompose() (the same
+  /// tridiagonalisation and QL steps, bit for bit), for deciding the rank.
+  /// Afterwards only eigenvalues(), truncate() and rank() are valid; the
+  /// eigenvectors, pinv(), projector() and derivatives() need decompose().
   /// @param K  k×k, symmetric.
   /// @realtime
   void decompose_eigenvalues(const Eigen::Ref<const Eigen::MatrixXd>& K);
