@@ -112,6 +112,13 @@ MUTATIONS = [
         "law (22): Γ v instead of Γ v_r (the feedforward law turned into a non-decoupled (20))",
     ),
     Mutation(
+        "gated_task_drops_jacobian_rate",
+        "src/tasks/gated_task.cpp",
+        "    jacobian_dot_ = inner_->jacobian_dot();",
+        "    jacobian_dot_ = 0.0 * inner_->jacobian_dot();",
+        "gated task: J̇ of the inner chart not passed on while the gate is on",
+    ),
+    Mutation(
         "euler_table_xzy_as_xyz",
         "src/math/euler_angles.cpp",
         "make_chart(0, 1, 2), make_chart(0, 2, 1),",

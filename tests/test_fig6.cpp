@@ -18,6 +18,7 @@
 #include "hitrack/math/orientation_error.hpp"
 #include "hitrack/reference/frame_trajectory.hpp"
 #include "hitrack/reference/hermite_joint_trajectory.hpp"
+#include "hitrack/tasks/gated_task.hpp"
 #include "test_support.hpp"
 
 using namespace hitrack;
@@ -63,6 +64,8 @@ void expect_fig6_outcome(const RunOutcome& out) {
   EXPECT_EQ(gate(out, "x4_b_px").switches, 2);
   // every switch is reported with its torque jump, which stays small: the
   // references are compatible, so the chart handed over has no error to correct
+  // (a gross guard; TheTorqueStepAtASwitchIsProportionalToTheTrackingError
+  // derives what the step may be)
   EXPECT_TRUE(std::isfinite(m.max_tau_jump_at_switch));
   EXPECT_LT(m.max_tau_jump_at_switch, 2.0);
   EXPECT_GT(m.min_joint_limit_margin, 0.1);
@@ -150,4 +153,112 @@ TEST(Fig6, FramePathAngularRatesMatchDifferences) {
   EXPECT_NEAR(
       orientation_error_angle(x.rotation, Eigen::Matrix3d(Eigen::Vector3d(-1, 1, -1).asDiagonal())),
       M_PI / 2, 1e-9);
+}
+
+namespace {
+
+// The torque step ‖τ_k − τ_{k−1}‖ at every step where a gate switched, as a vector.
+struct SwitchStep {
+  double t = 0.0;
+  Eigen::VectorXd delta;
+};
+
+std::vector<SwitchStep> switch_steps(Scenario s, double dt) {
+  s.simulation.dt = dt;
+  std::vector<SwitchStep> out;
+  std::vector<int> counts;
+  Eigen::VectorXd tau_previous;
+  RunOptions options;
+  options.observer = [&](double t, const Eigen::VectorXd&, const Eigen::VectorXd&,
+                         const TrackingController& c) {
+    bool switched = false;
+    std::size_t g = 0;
+    for (const StackEntry& e : c.stack()) {
+      const auto* gated = dynamic_cast<const GatedTask*>(e.task.get());
+      if (!gated) continue;
+      if (counts.size() == g) counts.push_back(gated->switch_count());
+      switched = switched || counts[g] != gated->switch_count();
+      counts[g++] = gated->switch_count();
+    }
+    const Eigen::VectorXd& tau = c.diagnostics().tau;
+    if (switched && tau_previous.size() == tau.size()) out.push_back({t, tau - tau_previous});
+    tau_previous = tau;
+  };
+  EXPECT_TRUE(run_scenario(s, options).simulation.completed);
+  return out;
+}
+
+// The part of a switch's torque step that does not shrink with dt: with
+// Δτ(dt) = D + O(dt) (the step of a smooth motion is first order in dt),
+// D ≈ 2Δτ(dt/2) − Δτ(dt). The switches of both runs are matched in order.
+std::vector<double> switch_discontinuities(const std::vector<SwitchStep>& at_dt,
+                                           const std::vector<SwitchStep>& at_half_dt) {
+  EXPECT_EQ(at_dt.size(), at_half_dt.size());
+  std::vector<double> d;
+  for (std::size_t k = 0; k < std::min(at_dt.size(), at_half_dt.size()); ++k)
+    d.push_back((2.0 * at_half_dt[k].delta - at_dt[k].delta).cwiseAbs().maxCoeff());
+  return d;
+}
+
+Scenario with_initial_offset(double offset, double duration) {
+  const double o = offset;
+  std::ostringstream to;
+  to << "initial:\n  q: {trajectory: qd, offset: [" << o << ", " << -o << ", " << o << ", " << -o
+     << ", " << o << ", " << -o << ", " << o << "]}";
+  return shortened(
+      "fig6", duration,
+      "initial:\n  q: {trajectory: qd, offset: [0.05, -0.05, 0.05, -0.05, 0.05, -0.05, 0.05]}",
+      to.str());
+}
+
+}  // namespace
+
+// What a chart switch does to the torque. With compatible references (every
+// chart's reference mapped from one q_d) a gate switch changes which chart
+// feeds back which error, and all of them describe the same physical error:
+// the torque can change at the switch only in proportion to the tracking error
+// there, and not at all on q_d. So:
+// - started on q_d (the error is the integrator's alone), every switch's step
+//   is the step of the smooth motion: halving dt halves it (first order
+//   predicts 0.5, < 0.6 asserted), and its dt-independent part D is below 1 %
+//   of it;
+// - from an initial offset, D at the β switch is first order in the error:
+//   halving the offset halves D (within [0.4, 0.6]); a part independent of the
+//   error would push the ratio to 1, a second-order one to 0.25;
+// - a chart whose reference is incompatible (a constant φ_ZYZ) jumps: its step
+//   does not shrink with dt. This shows the measure sees a discontinuity.
+TEST(Fig6, TheTorqueStepAtASwitchIsProportionalToTheTrackingError) {
+  const double dt = 1e-3;
+  const Scenario on_qd = with_initial_offset(0.0, 6.0);
+  const std::vector<SwitchStep> a = switch_steps(on_qd, dt), b = switch_steps(on_qd, dt / 2);
+  ASSERT_EQ(a.size(), 3u);  // β at ≈ 1 s, b at π/4 and 3π/4
+  const std::vector<double> d0 = switch_discontinuities(a, b);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const double step = a[k].delta.cwiseAbs().maxCoeff();
+    EXPECT_LT(b[k].delta.cwiseAbs().maxCoeff(), 0.6 * step) << a[k].t;
+    EXPECT_LT(d0[k], 1e-2 * step) << a[k].t;
+  }
+
+  std::vector<double> beta;  // D at the β switch for offsets 0.025 and 0.0125 rad
+  for (double offset : {0.025, 0.0125}) {
+    const Scenario s = with_initial_offset(offset, 1.5);
+    const std::vector<double> d =
+        switch_discontinuities(switch_steps(s, dt), switch_steps(s, dt / 2));
+    ASSERT_EQ(d.size(), 1u);
+    beta.push_back(d[0]);
+  }
+  EXPECT_GT(beta[0], 10 * d0[0]);  // the offset's error dominates at the switch
+  EXPECT_GT(beta[1] / beta[0], 0.4);
+  EXPECT_LT(beta[1] / beta[0], 0.6);
+
+  const std::string zyz =
+      "    signal_reference: {mapped: qd}\n    reference: {mapped: qd}\n  - name: x2_xyz";
+  const Scenario incompatible = shortened("fig6", 1.5, zyz,
+                                          "    signal_reference: {mapped: qd}\n    reference: "
+                                          "{constant: [0.01, 0.2, 0.0]}\n  - name: x2_xyz");
+  const std::vector<SwitchStep> ia = switch_steps(incompatible, dt),
+                                ib = switch_steps(incompatible, dt / 2);
+  ASSERT_EQ(ia.size(), 1u);
+  ASSERT_EQ(ib.size(), 1u);
+  EXPECT_GT(ib[0].delta.cwiseAbs().maxCoeff(), 0.9 * ia[0].delta.cwiseAbs().maxCoeff());
 }
