@@ -86,7 +86,7 @@ MUTATIONS = [
     Mutation(
         "gram_factor_no_discarded_correction",
         "src/math/truncated_gram_pinv.cpp",
-        "      t_ += AV_.col(j) * (AV_.col(j).dot(KU.col(a)) / ((la - lambda_(j)) * la));",
+        "    add_product(T, WD, WK);",
         "",
         "factor path of K⁺: the correction for nonzero discarded eigenvalues set to zero",
     ),
@@ -317,6 +317,11 @@ def main():
         build_dir = os.path.join(args.work, "build")
         os.makedirs(tree, exist_ok=True)
         log("syncing %s -> %s: %d files rewritten" % (ROOT, tree, sync_tree(ROOT, tree)))
+        # the replay viewer's npm packages are not tracked: the copy uses the
+        # tree's, so that it builds the viewer (and its tests pass) as the tree does
+        modules = os.path.join(ROOT, "web", "node_modules")
+        if os.path.isdir(modules) and not os.path.exists(os.path.join(tree, "web", "node_modules")):
+            os.symlink(modules, os.path.join(tree, "web", "node_modules"))
         r = run(["cmake", "-S", tree, "-B", build_dir, "-DCMAKE_BUILD_TYPE=Release",
                  "-DHITRACK_BUILD_BENCHMARKS=OFF"])
         if r.returncode != 0:

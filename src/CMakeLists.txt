@@ -27,6 +27,7 @@ set(HITRACK_CORE_SOURCES
   common/join_names.cpp
   common/text_file.cpp
   math/euler_angles.cpp
+  math/jacobi_eigen.cpp
   math/damped_gram_inverse.cpp
   math/orientation_error.cpp
   math/truncated_gram_pinv.cpp

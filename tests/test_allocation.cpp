@@ -180,15 +180,15 @@ TEST(Allocation, ReferencesSharingOneJointTrajectoryAllocateNothing) {
   EXPECT_EQ(shared->computed_evaluations(), 4500);
 }
 
-// The hierarchy and the law on random matrices, for both laws: n = 12 and 20
+// The hierarchy and the law on random matrices, for both laws: n = 12, 20, 24
 // (sizes the robot stacks do not reach: the Jacobi-SVD path of a 12-row task
-// with 20 DoF free, Eigen's GEMM branch of the products) and n = 7, 6 (the
-// hierarchy kernels compiled for those n); the factor path of the joint task
-// in each.
+// with 20 DoF free, the factor path's Jacobi rotations with 21 DoF left,
+// Eigen's GEMM branch of the products) and n = 7, 6 (the hierarchy kernels
+// compiled for those n); the factor path of the joint task in each.
 TEST(Allocation, StacksOfEverySizeClassAllocateNothing) {
   std::mt19937 rng(31);
   for (const auto& [n, dims] : std::vector<std::pair<int, std::vector<int>>>{
-           {12, {3, 4, 12}}, {20, {12, 20}}, {7, {3, 2, 7}}, {6, {3, 2, 6}}}) {
+           {12, {3, 4, 12}}, {20, {12, 20}}, {24, {3, 24}}, {7, {3, 2, 7}}, {6, {3, 2, 6}}}) {
     const StackLayout layout(dims);
     const int m = layout.total;
     const Eigen::MatrixXd G = random_matrix(rng, n, n), S = random_matrix(rng, n, n);

@@ -323,8 +323,9 @@ TEST(Hierarchy, AgreesWithTheSvdTranscription) {
 }
 
 // The same comparison on random matrices for sizes the robot stacks above do
-// not reach: n = 12 and 20, tasks with m_i > 8 (the Jacobi-SVD path of the
-// eigenproblem), the factor path with m_i > 8, more than 8 DoF left, and
+// not reach: n = 12, 16, 20, tasks with m_i > 8 and at least m_i DoF left (the
+// Jacobi-SVD path of the m_i×m_i eigenproblem), the factor path with m_i > 8
+// and with more than 8 DoF left (Jacobi rotations on the d×d problem), and
 // products large enough for Eigen's GEMM.
 TEST(Hierarchy, AgreesWithTheSvdTranscriptionOnLargeRandomStacks) {
   std::mt19937 rng(24);
@@ -333,7 +334,8 @@ TEST(Hierarchy, AgreesWithTheSvdTranscriptionOnLargeRandomStacks) {
                                                                              {20, {6, 6, 20}},
                                                                              {20, {3, 20}},
                                                                              {12, {2, 12, 12}},
-                                                                             {16, {8, 3, 16}}}) {
+                                                                             {16, {8, 3, 16}},
+                                                                             {20, {12, 3, 20}}}) {
     const StackLayout layout(dims);
     const Eigen::MatrixXd G = random_matrix(rng, n, n), S = random_matrix(rng, n, n);
     const Eigen::MatrixXd M = G * G.transpose() + n * Eigen::MatrixXd::Identity(n, n);

@@ -91,12 +91,22 @@ TEST(TruncatedGramPinv, DerivativesMatchCentralDifferences) {
 }
 
 // decompose_factor (d×d problem) against decompose (k×k): same spectrum,
-// inverse, projector and derivatives, with discarded nonzero values present.
+// inverse, projector and derivatives, with discarded nonzero values present;
+// d ≤ 8 (fixed-capacity solver) and d > 8 (Jacobi rotations).
 TEST(TruncatedGramPinv, FactorPathEqualsTheFullProblem) {
   std::mt19937 rng(7);
   const double cut = 0.0025;
   int with_discarded = 0;
-  for (auto [k, d] : {std::pair{7, 1}, {7, 2}, {7, 3}, {12, 5}, {3, 2}, {9, 8}, {6, 4}}) {
+  for (auto [k, d] : {std::pair{7, 1},
+                      {7, 2},
+                      {7, 3},
+                      {12, 5},
+                      {3, 2},
+                      {9, 8},
+                      {6, 4},
+                      {20, 12},
+                      {14, 13},
+                      {30, 9}}) {
     const Path p = with_singular_values(rng, k, d, spectrum(rng, d));
     const Eigen::MatrixXd A = p.A0, K = A * A.transpose();
     const Eigen::MatrixXd Kdot = p.A1 * A.transpose() + A * p.A1.transpose();
@@ -165,8 +175,8 @@ TEST(TruncatedGramPinv, NonFiniteInputRetainsNothing) {
 
 // The convention at the cut itself: an eigenvalue λ = cut (σ = ε of A for
 // cut = ε²) is dropped, on every path: k = 1, the fixed-capacity eigensolver
-// (k = 2, 3, ≤ 8), the Jacobi SVD (k > 8) and the factor path (d = 1 and
-// d > 1). Diagonal inputs, whose eigenvalues the solvers return exactly.
+// (k = 2, 3, ≤ 8), the Jacobi SVD (k > 8) and the factor path (d = 1, d > 1
+// and d > 8). Diagonal inputs, whose eigenvalues the solvers return exactly.
 TEST(TruncatedGramPinv, AnEigenvalueEqualToTheCutIsDropped) {
   const double cut = 0.25;
   for (int k : {1, 2, 3, 5, 9, 12}) {
@@ -179,9 +189,9 @@ TEST(TruncatedGramPinv, AnEigenvalueEqualToTheCutIsDropped) {
     g.decompose(K);
     EXPECT_EQ(g.truncate(std::nextafter(cut, 0.0)), k == 1 ? 1 : 2) << "k = " << k;
   }
-  // the factor path: A (k×d) with AᵀA = diag(λ)
-  for (int d : {1, 2, 3}) {
-    const int k = 4;
+  // the factor path: A (k×d) with AᵀA = diag(λ), d ≤ 8 and d > 8
+  for (int d : {1, 2, 3, 10}) {
+    const int k = d > 3 ? 12 : 4;
     Eigen::MatrixXd A = Eigen::MatrixXd::Zero(k, d);
     A(0, 0) = 0.5;  // λ = 0.25 = cut
     if (d > 1) A(1, 1) = 2.0;

@@ -287,22 +287,22 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   // problem of A = B_i Z (K_i = A Aᵀ), Z the orthonormal basis of range(Q_{i−1}):
   // with Q_{i−1} = Z Zᵀ, Y_i = Z Aᵀ, and every product below with Y_i or K_i⁺
   // in it has rank d (Fig. 6: the joint task, 7 rows, d = 1). They are formed
-  // as d outer products of vectors of compile-time size, a_k = B_i z_k.
+  // as products with Z_d = [z_1 … z_d] (n×d) and A = B_i Z_d (m_i×d): at n = 42
+  // (bench_scaling) the joint task has d ≈ 14, a third of the n×n×m_i work.
   const int d = free;
-  const bool factor = d >= 1 && d < mi && d <= TruncatedGramPinv::kSmallCapacity;
-  auto z = [&](int k) { return Z_.col(n - d + k); };                           // z_k (n)
-  auto col = [&](MatXN& S, int k) { return S.col(k).template head<Mi>(mi); };  // (m_i)
+  const bool factor = d >= 1 && d < mi;
+  const auto Zd = Z_.rightCols(d);
+  auto scratch = scratch_rows_.topLeftCorner(mi, d);  // m_i×d
+  auto nd = nn_.leftCols(d);                          // n×d
   if constexpr (Mi != Eigen::Dynamic) {
     if (factor && d == 1) return decompose_one_dof<Mi>(i, free, out);
   }
   auto A = A_.topLeftCorner(mi, d);
-  if (factor)
-    for (int k = 0; k < d; ++k) col(A_, k).noalias() = B * z(k);
+  if (factor) set_product(A, B, Zd);
   if (unconstrained) {
     Y = B.transpose();
   } else if (factor) {
-    Y.noalias() = z(0) * col(A_, 0).transpose();
-    for (int k = 1; k < d; ++k) Y.noalias() += z(k) * col(A_, k).transpose();
+    set_product(Y, Zd, A.transpose());
   } else {
     set_product(Y, Q, B.transpose());
   }
@@ -325,22 +325,17 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
     // Ẏ_i and K̇_i = Ẏ_iᵀ Y_i + Y_iᵀ Ẏ_i
     if (unconstrained) {
       Yd = Bd.transpose();
-    } else if (factor) {  // Q_{i−1} Ḃ_iᵀ = Z (Ḃ_i Z)ᵀ
+    } else if (factor) {  // Q_{i−1} Ḃ_iᵀ = Z_d (Ḃ_i Z_d)ᵀ
       set_product(Yd, Qd, B.transpose());
-      for (int k = 0; k < d; ++k) {
-        col(scratch_rows_, k).noalias() = Bd * z(k);
-        Yd.noalias() += z(k) * col(scratch_rows_, k).transpose();
-      }
+      set_product(scratch, Bd, Zd);
+      add_product(Yd, Zd, scratch.transpose());
     } else {
       set_product(Yd, Qd, B.transpose());
       add_product(Yd, Q, Bd.transpose());
     }
-    if (factor) {  // Ẏ_iᵀ Y_i = (Ẏ_iᵀ Z) Aᵀ
-      Kpd.setZero();
-      for (int k = 0; k < d; ++k) {
-        col(scratch_rows_, k).noalias() = Yd.transpose() * z(k);
-        Kpd.noalias() += col(scratch_rows_, k) * col(A_, k).transpose();
-      }
+    if (factor) {  // Ẏ_iᵀ Y_i = (Ẏ_iᵀ Z_d) Aᵀ
+      set_product(scratch, Yd.transpose(), Zd);
+      set_product(Kpd, scratch, A.transpose());
     } else {
       set_product(Kpd, Yd.transpose(), Y);
     }
@@ -434,26 +429,17 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   auto pinv = jbar_pinv.template block<N, Mi>(0, o, n, mi);
   auto pinv_dot = jbar_pinv_dot.template block<N, Mi>(0, o, n, mi);
   if (factor) {
-    // Y_i K_i⁺ = Σ z_k (K_i⁺ a_k)ᵀ, R⁻¹ Y_i K_i⁺ = Σ (R⁻¹ z_k)(K_i⁺ a_k)ᵀ, d(R⁻¹) alike,
-    // Y_i d(K_i⁺) = Σ z_k (d(K_i⁺) a_k)ᵀ (K_i⁺ and d(K_i⁺) are symmetric)
-    W.setZero();
-    pinv.setZero();
-    pinv_dot.setZero();
-    for (int k = 0; k < d; ++k) {
-      auto Ka = col(scratch_rows_, k);
-      Ka.noalias() = Kp * col(A_, k);
-      W.noalias() += z(k) * Ka.transpose();
-      nn_.col(k).noalias() = Rinv_ * z(k);
-      pinv.noalias() += nn_.col(k) * Ka.transpose();
-      nn_.col(k).noalias() = Rinv_dot_ * z(k);
-      pinv_dot.noalias() += nn_.col(k) * Ka.transpose();
-    }
+    // Y_i K_i⁺ = Z_d (K_i⁺ A)ᵀ, R⁻¹ Y_i K_i⁺ = (R⁻¹ Z_d)(K_i⁺ A)ᵀ, d(R⁻¹) alike,
+    // Y_i d(K_i⁺) = Z_d (d(K_i⁺) A)ᵀ (K_i⁺ and d(K_i⁺) are symmetric)
+    set_product(scratch, Kp, A);
+    set_product(W, Zd, scratch.transpose());
+    set_product(nd, Rinv_, Zd);
+    set_product(pinv, nd, scratch.transpose());
+    set_product(nd, Rinv_dot_, Zd);
+    set_product(pinv_dot, nd, scratch.transpose());
     set_product(Wd, Yd, Kp);
-    for (int k = 0; k < d; ++k) {
-      auto Kda = col(scratch_rows_, k);
-      Kda.noalias() = Kpd * col(A_, k);
-      Wd.noalias() += z(k) * Kda.transpose();
-    }
+    set_product(scratch, Kpd, A);
+    add_product(Wd, Zd, scratch.transpose());
   } else {
     set_product(W, Y, Kp);
     set_product(Wd, Yd, Kp);
@@ -488,16 +474,11 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   if (full_rank) {  // Π_i = E
     PiYt = Y.transpose();
     set_product(jbar, PiYt, R_);
-  } else if (factor) {  // Π_i Y_iᵀ = Σ (Π_i a_k) z_kᵀ, Π_i Y_iᵀ R = Σ (Π_i a_k)(Rᵀ z_k)ᵀ
-    PiYt.setZero();
-    jbar.setZero();
-    for (int k = 0; k < d; ++k) {
-      auto Pa = col(scratch_rows_, k);
-      Pa.noalias() = Pi * col(A_, k);
-      PiYt.noalias() += Pa * z(k).transpose();
-      nn_.col(k).noalias() = R_.transpose() * z(k);
-      jbar.noalias() += Pa * nn_.col(k).transpose();
-    }
+  } else if (factor) {  // Π_i Y_iᵀ = (Π_i A) Z_dᵀ, Π_i Y_iᵀ R = (Π_i A)(Rᵀ Z_d)ᵀ
+    set_product(scratch, Pi, A);
+    set_product(PiYt, scratch, Zd.transpose());
+    set_product(nd, R_.transpose(), Zd);
+    set_product(jbar, scratch, nd.transpose());
   } else {
     set_product(PiYt, Pi, Y.transpose());
     set_product(jbar, PiYt, R_);

@@ -24,11 +24,22 @@ void fixed_size_eigen(const Matrix& G, Eigen::VectorXd& lambda, Vectors& V, int 
     for (int a = 0; a < k; ++a) V.col(a) = es.eigenvectors().col(k - 1 - a);
 }
 
+// P ← P + Pᵀ for a square P, in place (an expression with Pᵀ would need a
+// temporary, on the heap at run-time size)
+void add_transpose(Eigen::Ref<Eigen::MatrixXd> P) {
+  const Eigen::Index k = P.rows();
+  for (Eigen::Index j = 0; j < k; ++j) {
+    P(j, j) *= 2.0;
+    for (Eigen::Index i = j + 1; i < k; ++i) P(i, j) = P(j, i) = P(i, j) + P(j, i);
+  }
+}
+
 }  // namespace
 
 TruncatedGramPinv::TruncatedGramPinv(int dim)
     : dim_(dim),
       small_(dim >= 1 && dim <= kSmallCapacity ? dim : 1),
+      large_factor_(dim > kSmallCapacity ? dim : 1),
       lambda_(Eigen::VectorXd::Zero(dim > 0 ? dim : 1)),
       U_(Eigen::MatrixXd::Identity(dim > 0 ? dim : 1, dim > 0 ? dim : 1)) {
   if (dim < 1) throw std::invalid_argument("TruncatedGramPinv: the dimension must be >= 1");
@@ -40,7 +51,7 @@ TruncatedGramPinv::TruncatedGramPinv(int dim)
         Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::NoQRPreconditioner>(dim, dim, Eigen::ComputeFullU);
   }
   for (Eigen::MatrixXd* A : {&H_, &X_, &Y_, &W_}) A->setZero(dim, dim);
-  AV_.setZero(dim, kSmallCapacity);
+  AV_.setZero(dim, dim);
   t_.setZero(dim);
 }
 
@@ -90,7 +101,7 @@ void TruncatedGramPinv::decompose_eigenvalues(const Eigen::Ref<const Eigen::Matr
 
 void TruncatedGramPinv::decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>& A) {
   const int d = static_cast<int>(A.cols());
-  HITRACK_ASSERT(d >= 1 && d <= kSmallCapacity && d <= dim_ && A.rows() == dim_);
+  HITRACK_ASSERT(d >= 1 && d <= dim_ && A.rows() == dim_);
   rank_ = 0;
   factor_cols_ = d;
   if (!A.allFinite()) {
@@ -101,6 +112,14 @@ void TruncatedGramPinv::decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>
   if (d == 1) {  // one DoF left: AᵀA = ‖a‖², v = 1
     lambda_(0) = A.col(0).squaredNorm();
     AV_.col(0) = A.col(0);
+    return;
+  }
+  if (d > kSmallCapacity) {  // k > 8: large_input_ (k×k) holds AᵀA
+    auto G = large_input_.topLeftCorner(d, d);
+    set_product(G, A.transpose(), A);
+    large_factor_.compute(G);
+    lambda_.head(d) = large_factor_.eigenvalues();
+    set_product(AV_.leftCols(d), A, large_factor_.eigenvectors());
     return;
   }
   auto G = small_input_;  // fixed capacity: no heap
@@ -201,35 +220,38 @@ void TruncatedGramPinv::factor_derivatives(const Eigen::Ref<const Eigen::MatrixX
   const int r = rank_, d = factor_cols_;
   const auto UR = U_.leftCols(r);
   auto KU = W_.leftCols(r);  // K̇ u_a
-  for (int a = 0; a < r; ++a) KU.col(a).noalias() = Kdot * U_.col(a);
+  set_product(KU, Kdot, UR);
   auto HRR = H_.topLeftCorner(r, r);  // u_aᵀ K̇ u_b
-  for (int a = 0; a < r; ++a)
-    for (int b = 0; b < r; ++b) HRR(a, b) = U_.col(a).dot(KU.col(b));
-  // retained–retained block of d(K⁺): Σ_ab u_a (−H_ab / (λ_a λ_b)) u_bᵀ; Π̇ has none
-  pinv_dot.setZero();
-  for (int b = 0; b < r; ++b) {
-    t_ = U_.col(0) * (-HRR(0, b) / (lambda_(0) * lambda_(b)));
-    for (int a = 1; a < r; ++a) t_ += U_.col(a) * (-HRR(a, b) / (lambda_(a) * lambda_(b)));
-    pinv_dot.noalias() += t_ * U_.col(b).transpose();
-  }
-  projector_dot.setZero();
-  // retained–discarded: t_a = Σ_{j∈𝓓} u_j u_jᵀ K̇ u_a / (λ_a − λ_j)
+  set_product(HRR, UR.transpose(), KU);
+  // retained–retained block of d(K⁺): U_𝓡 X U_𝓡ᵀ, X_ab = −H_ab / (λ_a λ_b); Π̇ has none
+  auto XRR = X_.topLeftCorner(r, r);
+  for (int b = 0; b < r; ++b)
+    for (int a = 0; a < r; ++a) XRR(a, b) = -HRR(a, b) / (lambda_(a) * lambda_(b));
+  // retained–discarded: column a of T is t_a = Σ_{j∈𝓓} u_j u_jᵀ K̇ u_a / (λ_a − λ_j)
   //   = (N K̇ u_a) / λ_a + Σ_{j<d, j∈𝓓} w_j (w_jᵀ K̇ u_a) / ((λ_a − λ_j) λ_a),
-  // N K̇ u_a = K̇ u_a − U_𝓡 (U_𝓡ᵀ K̇ u_a); then Π̇ += t_a u_aᵀ + u_a t_aᵀ and
-  // d(K⁺) += (t_a u_aᵀ + u_a t_aᵀ) / λ_a.
-  for (int a = 0; a < r; ++a) {
-    const double la = lambda_(a);
-    t_ = KU.col(a);
-    subtract_product(t_, UR, HRR.col(a));
-    t_ /= la;
-    for (int j = r; j < d; ++j)
-      t_ += AV_.col(j) * (AV_.col(j).dot(KU.col(a)) / ((la - lambda_(j)) * la));
-    projector_dot.noalias() += t_ * UR.col(a).transpose();
-    projector_dot.noalias() += UR.col(a) * t_.transpose();
-    t_ /= la;
-    pinv_dot.noalias() += t_ * UR.col(a).transpose();
-    pinv_dot.noalias() += UR.col(a) * t_.transpose();
+  // N K̇ u_a = K̇ u_a − U_𝓡 (U_𝓡ᵀ K̇ u_a); then Π̇ = T U_𝓡ᵀ + U_𝓡 Tᵀ and
+  // d(K⁺) += T Λ_𝓡⁻¹ U_𝓡ᵀ + U_𝓡 Λ_𝓡⁻¹ Tᵀ.
+  auto T = Y_.leftCols(r);
+  T = KU;
+  subtract_product(T, UR, HRR);
+  if (d > r) {
+    const auto WD = AV_.middleCols(r, d - r);  // w_j, j ∈ 𝓓 with j < d
+    auto WK = X_.block(r, 0, d - r, r);        // w_jᵀ K̇ u_a ((d−r)×r, below XRR)
+    set_product(WK, WD.transpose(), KU);
+    for (int a = 0; a < r; ++a)
+      for (int j = 0; j < d - r; ++j) WK(j, a) /= lambda_(a) - lambda_(r + j);
+    add_product(T, WD, WK);
   }
+  for (int a = 0; a < r; ++a) T.col(a) /= lambda_(a);
+  set_product(projector_dot, T, UR.transpose());
+  add_transpose(projector_dot);
+  auto TL = W_.leftCols(r);  // T Λ_𝓡⁻¹ (K̇ U_𝓡 is no longer needed)
+  for (int a = 0; a < r; ++a) TL.col(a) = T.col(a) / lambda_(a);
+  set_product(pinv_dot, TL, UR.transpose());
+  add_transpose(pinv_dot);
+  auto UX = T;  // U_𝓡 X (T is no longer needed)
+  set_product(UX, UR, XRR);
+  add_product(pinv_dot, UX, UR.transpose());
 }
 
 }  // namespace hitrack

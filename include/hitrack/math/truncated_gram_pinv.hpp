@@ -24,7 +24,9 @@
 // The eigenproblem is solved by Eigen's SelfAdjointEigenSolver on a matrix of
 // fixed capacity (k ≤ 8: no heap allocation at any size) and by a Jacobi SVD of
 // K for larger k. When a factor K = A Aᵀ with d < k columns is at hand
-// (decompose_factor), the d×d problem AᵀA = V Λ Vᵀ gives the same nonzero
+// (decompose_factor; d ≤ 8 by the same fixed-capacity solver, larger d by
+// cyclic Jacobi rotations on storage sized for k, JacobiEigen), the d×d
+// problem AᵀA = V Λ Vᵀ gives the same nonzero
 // spectrum, u_a = A v_a / √λ_a; the derivatives then do without the null
 // space of K: with N = E − Π (every discarded direction, the d − r discarded
 // eigenvectors of AᵀA included) and w_j = A v_j = √λ_j u_j for those d − r,
@@ -42,6 +44,8 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+
+#include "hitrack/math/jacobi_eigen.hpp"
 
 namespace hitrack {
 
@@ -66,8 +70,8 @@ class TruncatedGramPinv {
   void decompose(const Eigen::Ref<const Eigen::MatrixXd>& K);
   /// The same from a factor A (K = A Aᵀ) by the d×d eigenproblem of AᵀA; the
   /// eigenvalues beyond d are exactly zero.
-  /// @param A  k×d, 1 ≤ d ≤ min(k, 8).
-  /// @pre 1 ≤ d ≤ min(k, 8) and A has k rows (checked by HITRACK_ASSERT only).
+  /// @param A  k×d, 1 ≤ d ≤ k.
+  /// @pre 1 ≤ d ≤ k and A has k rows (checked by HITRACK_ASSERT only).
   /// @realtime
   void decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>& A);
   /// Eigenvalues only: the same eigenvalues() as decompose() (the same
@@ -125,9 +129,10 @@ class TruncatedGramPinv {
   Eigen::SelfAdjointEigenSolver<SmallMatrix> small_;
   Eigen::MatrixXd large_input_;
   Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::NoQRPreconditioner> large_;
+  JacobiEigen large_factor_;  // AᵀA for d > 8 (capacity k; 1 for k ≤ 8)
   Eigen::VectorXd lambda_;
   Eigen::MatrixXd U_, H_, X_, Y_, W_;  // dim×dim (U_: retained columns only after a factor)
-  Eigen::MatrixXd AV_;                 // dim×8: A v_a after decompose_factor()
+  Eigen::MatrixXd AV_;                 // dim×dim: A v_a after decompose_factor()
   Eigen::VectorXd t_;                  // dim
 };
 
