@@ -50,7 +50,8 @@ TEST(JacobiEigen, AgreesWithEigensSolverOnEveryKindOfSymmetricMatrix) {
   }
   // repeated eigenvalues (a joint task's K ∝ E under a rotation), a diagonal
   // and the zero matrix: exact where no rotation is needed
-  Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(random_matrix(rng, 12, 12)).householderQ();
+  Eigen::MatrixXd Q =
+      Eigen::HouseholderQR<Eigen::MatrixXd>(random_matrix(rng, 12, 12)).householderQ();
   Eigen::VectorXd d(12);
   d << 3, 3, 3, 2, 2, 1, 1, 1, 1, 0, 0, 0;
   const Eigen::MatrixXd repeated = Q * d.asDiagonal() * Q.transpose();
