@@ -24,6 +24,32 @@ inline bool use_lazy_product(const Eigen::MatrixBase<A>& a, const Eigen::MatrixB
   return a.rows() + a.cols() + b.cols() < kLazyProductLimit;
 }
 
+/// A product with at most this many columns (or rows) in its result is formed
+/// column by column (row by row) as matrix–vector products when too large for
+/// the lazy product: GEMM's packing of its operands costs more than the
+/// arithmetic when one side is that thin (a 3-row task at n = 42).
+inline constexpr Eigen::Index kThinProductSide = 3;
+
+namespace detail {
+
+// dst op= a b, by the cheapest evaluation for the sizes (see above); `op`
+// applies a product expression to a destination block.
+template <typename D, typename A, typename B, typename Op>
+inline void product_into(D& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b,
+                         Op op) {
+  if (use_lazy_product(a, b)) {
+    op(dst, a.lazyProduct(b));
+  } else if (b.cols() <= kThinProductSide) {
+    for (Eigen::Index j = 0; j < b.cols(); ++j) op(dst.col(j), a * b.col(j));
+  } else if (a.rows() <= kThinProductSide) {
+    for (Eigen::Index i = 0; i < a.rows(); ++i) op(dst.row(i), a.row(i) * b);
+  } else {
+    op(dst, a * b);
+  }
+}
+
+}  // namespace detail
+
 /// dst = a b
 /// @param dst  output, a.rows() × b.cols(), not aliasing a or b.
 /// @param a    left factor.
@@ -31,10 +57,7 @@ inline bool use_lazy_product(const Eigen::MatrixBase<A>& a, const Eigen::MatrixB
 /// @realtime
 template <typename D, typename A, typename B>
 inline void set_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
-  if (use_lazy_product(a, b))
-    dst.noalias() = a.lazyProduct(b);
-  else
-    dst.noalias() = a * b;
+  detail::product_into(dst, a, b, [](auto&& d, const auto& p) { d.noalias() = p; });
 }
 
 /// dst += a b
@@ -44,10 +67,7 @@ inline void set_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::Mat
 /// @realtime
 template <typename D, typename A, typename B>
 inline void add_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
-  if (use_lazy_product(a, b))
-    dst.noalias() += a.lazyProduct(b);
-  else
-    dst.noalias() += a * b;
+  detail::product_into(dst, a, b, [](auto&& d, const auto& p) { d.noalias() += p; });
 }
 
 /// dst −= a b
@@ -58,10 +78,7 @@ inline void add_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::Mat
 template <typename D, typename A, typename B>
 inline void subtract_product(D&& dst, const Eigen::MatrixBase<A>& a,
                              const Eigen::MatrixBase<B>& b) {
-  if (use_lazy_product(a, b))
-    dst.noalias() -= a.lazyProduct(b);
-  else
-    dst.noalias() -= a * b;
+  detail::product_into(dst, a, b, [](auto&& d, const auto& p) { d.noalias() -= p; });
 }
 
 }  // namespace hitrack
