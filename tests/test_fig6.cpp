@@ -232,6 +232,7 @@ TEST(Fig6, TheTorqueStepAtASwitchIsProportionalToTheTrackingError) {
   const Scenario on_qd = with_initial_offset(0.0, 6.0);
   const std::vector<SwitchStep> a = switch_steps(on_qd, dt), b = switch_steps(on_qd, dt / 2);
   ASSERT_EQ(a.size(), 3u);  // β at ≈ 1 s, b at π/4 and 3π/4
+  ASSERT_EQ(b.size(), a.size());
   const std::vector<double> d0 = switch_discontinuities(a, b);
   for (std::size_t k = 0; k < a.size(); ++k) {
     const double step = a[k].delta.cwiseAbs().maxCoeff();

@@ -117,7 +117,8 @@ void TruncatedGramPinv::decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>
   if (d > kSmallCapacity) {  // k > 8: large_input_ (k×k) holds AᵀA
     auto G = large_input_.topLeftCorner(d, d);
     set_product(G, A.transpose(), A);
-    large_factor_.compute(G);
+    const int sweeps = large_factor_.compute(G);
+    HITRACK_ASSERT(sweeps < JacobiEigen::kMaxSweeps);
     lambda_.head(d) = large_factor_.eigenvalues();
     set_product(AV_.leftCols(d), A, large_factor_.eigenvectors());
     return;

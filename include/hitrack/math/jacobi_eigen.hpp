@@ -11,9 +11,10 @@
 // Each sweep visits every pair (p, q), p < q, and annihilates G_pq by the
 // rotation that diagonalises the 2×2 block [G_pp G_pq; G_pq G_qq] (Eigen's
 // JacobiRotation::makeJacobi), applied on both sides of G and on the right of
-// V. A pair is skipped once |G_pq| ≤ 2u·max(|G_pp|, |G_qq|) (u the unit
-// round-off; the test of Eigen's JacobiSVD), and the iteration ends after a
-// sweep that rotates nothing; the off-diagonal mass falls quadratically once
+// V. A pair is skipped once |G_pq| ≤ 2ε·max(|G_pp|, |G_qq|) (ε the machine
+// epsilon; a pairwise test, stricter than one against the largest diagonal
+// entry, so small eigenvalues come out to their own precision), and the
+// iteration ends after a sweep that rotates nothing; the off-diagonal mass falls quadratically once
 // small, so a handful of sweeps suffice at the sizes here (k ≤ n).
 // Eigenvalues come out descending with their eigenvectors in the same order.
 

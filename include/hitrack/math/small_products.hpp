@@ -5,10 +5,12 @@
 // with its cache-blocked GEMM kernel; at 7×7×17 the blocking set-up costs more
 // than the arithmetic, and a step runs about a hundred such products. Below
 // `kLazyProductLimit` these helpers use Eigen's coefficient-based lazy
-// product instead (no temporaries, no blocking); larger products still go to
-// GEMM. Both paths are allocation-free when `dst` does not alias the operands
-// (GEMM keeps its blocks on the stack below EIGEN_STACK_ALLOCATION_LIMIT, 128 KB:
-// far above the sizes of a step).
+// product instead (no temporaries, no blocking); larger products with a thin
+// result (kThinProductSide) go column or row-wise to matrix–vector products,
+// the others to GEMM. All three paths are allocation-free when `dst` does not
+// alias the operands (GEMM keeps its blocks, and the matrix–vector products
+// their copies of strided operands, on the stack below
+// EIGEN_STACK_ALLOCATION_LIMIT, 128 KB: far above the sizes of a step).
 
 #include <Eigen/Core>
 
