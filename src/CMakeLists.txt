@@ -30,6 +30,7 @@ set(HITRACK_CORE_SOURCES
   math/jacobi_eigen.cpp
   math/damped_gram_inverse.cpp
   math/orientation_error.cpp
+  math/small_products.cpp
   math/truncated_gram_pinv.cpp
   math/truncated_pinv.cpp
   model/native_model.cpp

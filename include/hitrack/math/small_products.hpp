@@ -11,8 +11,11 @@
 // alias the operands (GEMM keeps its blocks, and the matrix–vector products
 // their copies of strided operands, on the stack below
 // EIGEN_STACK_ALLOCATION_LIMIT, 128 KB: far above the sizes of a step).
+// The two large paths are compiled once in the library, for plain column-major
+// views (detail::large_product), rather than at every call site.
 
 #include <Eigen/Core>
+#include <type_traits>
 
 namespace hitrack {
 
@@ -34,13 +37,76 @@ inline constexpr Eigen::Index kThinProductSide = 3;
 
 namespace detail {
 
+/// How a product is written into its destination.
+enum class ProductUpdate { kSet, kAdd, kSubtract };
+
+/// A column-major view of double storage with unit inner stride: what the
+/// compiled large-product paths take, so that GEMM and the matrix–vector
+/// loops are instantiated once in the library instead of once per operand
+/// expression type at every call site (which made the hierarchy kernels' build
+/// several times slower).
+using ProductView = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
+using ConstProductView = Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
+
+/// dst op= op_a(a) op_b(b), op_x(x) = xᵀ if transpose_x: the large products
+/// (rows + cols + depth ≥ kLazyProductLimit), by matrix–vector products for a
+/// thin result (kThinProductSide) and by GEMM otherwise.
+/// @realtime
+void large_product(ProductView dst, const ConstProductView& a, bool transpose_a,
+                   const ConstProductView& b, bool transpose_b, ProductUpdate update);
+
+// True if X's storage can be viewed as a ProductView of X or of Xᵀ, without a
+// copy: double coefficients in memory with unit inner stride.
+template <typename X>
+inline constexpr bool kViewable =
+    bool(Eigen::internal::has_direct_access<X>::ret) &&
+    int(X::InnerStrideAtCompileTime) == 1 && std::is_same_v<typename X::Scalar, double>;
+
+template <typename X>
+inline constexpr bool kRowMajor = (int(X::Flags) & Eigen::RowMajorBit) != 0;
+
+// The column-major view of x (x row-major: of xᵀ, and `transposed` is set).
+template <typename View, typename X>
+inline View view_of(X& x, bool& transposed) {
+  transposed = kRowMajor<std::remove_const_t<X>>;
+  const Eigen::Index rows = transposed ? x.cols() : x.rows();
+  const Eigen::Index cols = transposed ? x.rows() : x.cols();
+  // a single column's outer stride is arbitrary in Eigen (vectors report their
+  // size); the view needs at least its rows
+  const Eigen::Index stride = cols == 1 ? rows : x.outerStride();
+  return View(x.data(), rows, cols, Eigen::OuterStride<>(stride));
+}
+
 // dst op= a b, by the cheapest evaluation for the sizes (see above); `op`
-// applies a product expression to a destination block.
-template <typename D, typename A, typename B, typename Op>
+// applies a product expression to a destination block. A fixed-size product
+// below the lazy limit instantiates only the lazy product. A larger one goes
+// to the compiled large_product when its operands and destination are plain
+// storage, and is otherwise evaluated here along the same three paths.
+template <ProductUpdate kUpdate, typename D, typename A, typename B, typename Op>
 inline void product_into(D& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b,
                          Op op) {
-  if (use_lazy_product(a, b)) {
+  constexpr Eigen::Index rows = A::RowsAtCompileTime;
+  constexpr Eigen::Index depth = A::ColsAtCompileTime;
+  constexpr Eigen::Index cols = B::ColsAtCompileTime;
+  constexpr bool all_fixed =
+      rows != Eigen::Dynamic && depth != Eigen::Dynamic && cols != Eigen::Dynamic;
+  using Dst = std::remove_reference_t<D>;
+  if constexpr (all_fixed && rows + depth + cols < kLazyProductLimit) {
     op(dst, a.lazyProduct(b));
+  } else if (use_lazy_product(a, b)) {
+    op(dst, a.lazyProduct(b));
+  } else if constexpr (kViewable<A> && kViewable<B> && kViewable<Dst> &&
+                       Eigen::internal::is_lvalue<Dst>::value) {
+    bool ta = false, tb = false, td = false;
+    const auto av = view_of<ConstProductView>(a.derived(), ta);
+    const auto bv = view_of<ConstProductView>(b.derived(), tb);
+    auto dv = view_of<ProductView>(dst, td);
+    // a row-major destination is written as its transpose: dstᵀ = bᵀ aᵀ
+    if (td) {
+      large_product(dv, bv, !tb, av, !ta, kUpdate);
+    } else {
+      large_product(dv, av, ta, bv, tb, kUpdate);
+    }
   } else if (b.cols() <= kThinProductSide) {
     for (Eigen::Index j = 0; j < b.cols(); ++j) op(dst.col(j), a * b.col(j));
   } else if (a.rows() <= kThinProductSide) {
@@ -59,7 +125,8 @@ inline void product_into(D& dst, const Eigen::MatrixBase<A>& a, const Eigen::Mat
 /// @realtime
 template <typename D, typename A, typename B>
 inline void set_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
-  detail::product_into(dst, a, b, [](auto&& d, const auto& p) { d.noalias() = p; });
+  detail::product_into<detail::ProductUpdate::kSet>(
+      dst, a, b, [](auto&& d, const auto& p) { d.noalias() = p; });
 }
 
 /// dst += a b
@@ -69,7 +136,8 @@ inline void set_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::Mat
 /// @realtime
 template <typename D, typename A, typename B>
 inline void add_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
-  detail::product_into(dst, a, b, [](auto&& d, const auto& p) { d.noalias() += p; });
+  detail::product_into<detail::ProductUpdate::kAdd>(
+      dst, a, b, [](auto&& d, const auto& p) { d.noalias() += p; });
 }
 
 /// dst −= a b
@@ -80,7 +148,8 @@ inline void add_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::Mat
 template <typename D, typename A, typename B>
 inline void subtract_product(D&& dst, const Eigen::MatrixBase<A>& a,
                              const Eigen::MatrixBase<B>& b) {
-  detail::product_into(dst, a, b, [](auto&& d, const auto& p) { d.noalias() -= p; });
+  detail::product_into<detail::ProductUpdate::kSubtract>(
+      dst, a, b, [](auto&& d, const auto& p) { d.noalias() -= p; });
 }
 
 }  // namespace hitrack
