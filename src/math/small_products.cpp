@@ -9,26 +9,16 @@ namespace {
 
 template <typename X, typename Y>
 void update_with(ProductView& dst, const X& a, const Y& b, ProductUpdate update) {
-  const auto apply = [update](auto&& d, const auto& p) {
-    switch (update) {
-      case ProductUpdate::kSet:
-        d.noalias() = p;
-        break;
-      case ProductUpdate::kAdd:
-        d.noalias() += p;
-        break;
-      case ProductUpdate::kSubtract:
-        d.noalias() -= p;
-        break;
-    }
-  };
-  // a thin result: GEMM's packing would cost more than the arithmetic
-  if (b.cols() <= kThinProductSide) {
-    for (Eigen::Index j = 0; j < b.cols(); ++j) apply(dst.col(j), a * b.col(j));
-  } else if (a.rows() <= kThinProductSide) {
-    for (Eigen::Index i = 0; i < a.rows(); ++i) apply(dst.row(i), a.row(i) * b);
-  } else {
-    apply(dst, a * b);
+  switch (update) {
+    case ProductUpdate::kSet:
+      large_product_into(dst, a, b, WriteProduct<ProductUpdate::kSet>{});
+      break;
+    case ProductUpdate::kAdd:
+      large_product_into(dst, a, b, WriteProduct<ProductUpdate::kAdd>{});
+      break;
+    case ProductUpdate::kSubtract:
+      large_product_into(dst, a, b, WriteProduct<ProductUpdate::kSubtract>{});
+      break;
   }
 }
 

@@ -40,6 +40,21 @@ namespace detail {
 /// How a product is written into its destination.
 enum class ProductUpdate { kSet, kAdd, kSubtract };
 
+/// Writes a product expression into a destination block: =, += or −=.
+template <ProductUpdate kUpdate>
+struct WriteProduct {
+  template <typename Dst, typename Product>
+  void operator()(Dst&& dst, const Product& p) const {
+    if constexpr (kUpdate == ProductUpdate::kSet) {
+      dst.noalias() = p;
+    } else if constexpr (kUpdate == ProductUpdate::kAdd) {
+      dst.noalias() += p;
+    } else {
+      dst.noalias() -= p;
+    }
+  }
+};
+
 /// A column-major view of double storage with unit inner stride: what the
 /// compiled large-product paths take, so that GEMM and the matrix–vector
 /// loops are instantiated once in the library instead of once per operand
@@ -54,6 +69,20 @@ using ConstProductView = Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride
 /// @realtime
 void large_product(ProductView dst, const ConstProductView& a, bool transpose_a,
                    const ConstProductView& b, bool transpose_b, ProductUpdate update);
+
+// dst op= a b for a product too large for the lazy product: column by column
+// (row by row) as matrix–vector products for a thin result, since GEMM's
+// packing would cost more than the arithmetic there, and by GEMM otherwise.
+template <typename D, typename A, typename B, typename Op>
+inline void large_product_into(D& dst, const A& a, const B& b, Op op) {
+  if (b.cols() <= kThinProductSide) {
+    for (Eigen::Index j = 0; j < b.cols(); ++j) op(dst.col(j), a * b.col(j));
+  } else if (a.rows() <= kThinProductSide) {
+    for (Eigen::Index i = 0; i < a.rows(); ++i) op(dst.row(i), a.row(i) * b);
+  } else {
+    op(dst, a * b);
+  }
+}
 
 // True if X's storage can be viewed as a ProductView of X or of Xᵀ, without a
 // copy: double coefficients in memory with unit inner stride.
@@ -77,14 +106,14 @@ inline View view_of(X& x, bool& transposed) {
   return View(x.data(), rows, cols, Eigen::OuterStride<>(stride));
 }
 
-// dst op= a b, by the cheapest evaluation for the sizes (see above); `op`
-// applies a product expression to a destination block. A fixed-size product
-// below the lazy limit instantiates only the lazy product. A larger one goes
-// to the compiled large_product when its operands and destination are plain
-// storage, and is otherwise evaluated here along the same three paths.
-template <ProductUpdate kUpdate, typename D, typename A, typename B, typename Op>
-inline void product_into(D& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b,
-                         Op op) {
+// dst op= a b, by the cheapest evaluation for the sizes (see above). A
+// fixed-size product below the lazy limit instantiates only the lazy product.
+// A larger one goes to the compiled large_product when its operands and
+// destination are plain storage, and is otherwise evaluated here by
+// large_product_into.
+template <ProductUpdate kUpdate, typename D, typename A, typename B>
+inline void product_into(D& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
+  constexpr WriteProduct<kUpdate> op{};
   constexpr Eigen::Index rows = A::RowsAtCompileTime;
   constexpr Eigen::Index depth = A::ColsAtCompileTime;
   constexpr Eigen::Index cols = B::ColsAtCompileTime;
@@ -107,12 +136,8 @@ inline void product_into(D& dst, const Eigen::MatrixBase<A>& a, const Eigen::Mat
     } else {
       large_product(dv, av, ta, bv, tb, kUpdate);
     }
-  } else if (b.cols() <= kThinProductSide) {
-    for (Eigen::Index j = 0; j < b.cols(); ++j) op(dst.col(j), a * b.col(j));
-  } else if (a.rows() <= kThinProductSide) {
-    for (Eigen::Index i = 0; i < a.rows(); ++i) op(dst.row(i), a.row(i) * b);
   } else {
-    op(dst, a * b);
+    large_product_into(dst, a, b, op);
   }
 }
 
@@ -125,8 +150,7 @@ inline void product_into(D& dst, const Eigen::MatrixBase<A>& a, const Eigen::Mat
 /// @realtime
 template <typename D, typename A, typename B>
 inline void set_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
-  detail::product_into<detail::ProductUpdate::kSet>(
-      dst, a, b, [](auto&& d, const auto& p) { d.noalias() = p; });
+  detail::product_into<detail::ProductUpdate::kSet>(dst, a, b);
 }
 
 /// dst += a b
@@ -136,8 +160,7 @@ inline void set_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::Mat
 /// @realtime
 template <typename D, typename A, typename B>
 inline void add_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
-  detail::product_into<detail::ProductUpdate::kAdd>(
-      dst, a, b, [](auto&& d, const auto& p) { d.noalias() += p; });
+  detail::product_into<detail::ProductUpdate::kAdd>(dst, a, b);
 }
 
 /// dst −= a b
@@ -148,8 +171,7 @@ inline void add_product(D&& dst, const Eigen::MatrixBase<A>& a, const Eigen::Mat
 template <typename D, typename A, typename B>
 inline void subtract_product(D&& dst, const Eigen::MatrixBase<A>& a,
                              const Eigen::MatrixBase<B>& b) {
-  detail::product_into<detail::ProductUpdate::kSubtract>(
-      dst, a, b, [](auto&& d, const auto& p) { d.noalias() -= p; });
+  detail::product_into<detail::ProductUpdate::kSubtract>(dst, a, b);
 }
 
 }  // namespace hitrack
