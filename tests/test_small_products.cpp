@@ -1,9 +1,9 @@
 // set_product / add_product / subtract_product against Eigen's own product on
 // every path they choose: the lazy product below kLazyProductLimit, the
 // compiled large product (thin columns, thin rows, GEMM) on column-major views
-// of plain operands, transposed operands, strided blocks and a row-major
-// destination, and the inline fallback for operands without unit inner
-// stride (a row of a column-major matrix).
+// of plain operands, transposed operands, strided blocks and row-major or
+// transposed destinations, and the inline paths for operands and
+// destinations without unit inner stride.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -78,19 +78,63 @@ TEST(SmallProducts, EveryPathAndOperandLayoutEqualsEigensProduct) {
     outside.block(2, 3, s.rows, s.cols).setZero();
     EXPECT_EQ(max_abs(outside), 0.0) << name(s) << " blocks";
 
-    // a row-major destination (written as its transpose) and a transposed one
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Drow =
-        random_matrix(rng, s.rows, s.cols);
+    // a row-major destination (written as its transpose) and a transposed
+    // one, whole and as blocks with outer strides above their inner sizes;
+    // a block of a transpose as the left operand
+    using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    RowMajorMatrix Drow = random_matrix(rng, s.rows, s.cols);
     expect_products(Drow, A, B, name(s) + " row-major dst");
     Eigen::MatrixXd Dt = random_matrix(rng, s.cols, s.rows);
     expect_products(Dt.transpose(), A, Bt.transpose(), name(s) + " transposed dst");
+    RowMajorMatrix Drow_big = random_matrix(rng, s.rows + 2, s.cols + 3);
+    expect_products(Drow_big.block(1, 2, s.rows, s.cols), A, B, name(s) + " row-major dst block");
+    Eigen::MatrixXd Dt_big = random_matrix(rng, s.cols + 3, s.rows + 2);
+    expect_products(Dt_big.block(2, 1, s.cols, s.rows).transpose(), A, B,
+                    name(s) + " transposed dst block");
+    const Eigen::MatrixXd At_big = random_matrix(rng, s.depth + 2, s.rows + 5);
+    expect_products(D, At_big.transpose().block(3, 1, s.rows, s.depth), B,
+                    name(s) + " block of a transpose");
   }
 }
+
+// Operands and destinations with an inner stride of 2 cannot be viewed as
+// column-major storage: every large product with them is evaluated inline,
+// by columns, by rows or by GEMM.
+TEST(SmallProducts, StridedOperandsAndDestinationsTakeTheInlinePaths) {
+  using Strided = Eigen::Map<Eigen::MatrixXd, 0, Eigen::Stride<Eigen::Dynamic, 2>>;
+  using ConstStrided = Eigen::Map<const Eigen::MatrixXd, 0, Eigen::Stride<Eigen::Dynamic, 2>>;
+  static_assert(!hitrack::detail::kViewable<Strided>);
+  std::mt19937 rng(14);
+  for (const Shape& s : {Shape{42, 42, 2}, Shape{2, 42, 42}, Shape{42, 42, 42}, Shape{7, 7, 7}}) {
+    const Eigen::MatrixXd a_storage = random_matrix(rng, 2 * s.rows, s.depth);
+    const ConstStrided a(a_storage.data(), s.rows, s.depth,
+                         Eigen::Stride<Eigen::Dynamic, 2>(2 * s.rows, 2));
+    const Eigen::MatrixXd B = random_matrix(rng, s.depth, s.cols);
+    Eigen::MatrixXd D = random_matrix(rng, s.rows, s.cols);
+    expect_products(D, a, B, name(s) + " strided a");
+    Eigen::MatrixXd d_storage = random_matrix(rng, 2 * s.rows, s.cols);
+    Strided d(d_storage.data(), s.rows, s.cols, Eigen::Stride<Eigen::Dynamic, 2>(2 * s.rows, 2));
+    const Eigen::MatrixXd A = random_matrix(rng, s.rows, s.depth);
+    expect_products(d, A, B, name(s) + " strided dst");
+  }
+}
+
+// Which operand types take the compiled path: the kernels' blocks and their
+// transposes do; a row of a column-major matrix (inner stride = its outer
+// stride) does not.
+static_assert(hitrack::detail::kViewable<Eigen::Block<Eigen::MatrixXd>>);
+static_assert(hitrack::detail::kViewable<Eigen::Transpose<Eigen::Block<Eigen::MatrixXd>>>);
+static_assert(
+    hitrack::detail::kViewable<Eigen::Block<Eigen::Matrix<double, 7, 7>, 7, Eigen::Dynamic, true>>);
+static_assert(hitrack::detail::kViewable<Eigen::Block<Eigen::MatrixXd, Eigen::Dynamic, 1, true>>);
+static_assert(!hitrack::detail::kViewable<Eigen::Block<Eigen::MatrixXd, 1, Eigen::Dynamic>>);
+static_assert(!hitrack::detail::kViewable<
+              Eigen::Transpose<Eigen::Block<Eigen::MatrixXd, 1, Eigen::Dynamic>>>);
 
 TEST(SmallProducts, OperandsWithoutUnitInnerStrideTakeTheInlinePaths) {
   std::mt19937 rng(12);
   for (const int n : {7, 30, 42}) {
-    // a row of a column-major matrix, times a block: a 1×n result
+    // a row of a column-major matrix, times a matrix: a 1×n result
     const Eigen::MatrixXd A = random_matrix(rng, 4, n);
     const Eigen::MatrixXd B = random_matrix(rng, n, n);
     Eigen::MatrixXd D = random_matrix(rng, 1, n);

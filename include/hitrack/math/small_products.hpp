@@ -7,12 +7,15 @@
 // `kLazyProductLimit` these helpers use Eigen's coefficient-based lazy
 // product instead (no temporaries, no blocking); larger products with a thin
 // result (kThinProductSide) go column or row-wise to matrix–vector products,
-// the others to GEMM. All three paths are allocation-free when `dst` does not
-// alias the operands (GEMM keeps its blocks, and the matrix–vector products
-// their copies of strided operands, on the stack below
-// EIGEN_STACK_ALLOCATION_LIMIT, 128 KB: far above the sizes of a step).
-// The two large paths are compiled once in the library, for plain column-major
-// views (detail::large_product), rather than at every call site.
+// the others to GEMM. All three paths are allocation-free (GEMM keeps its
+// blocks, and the matrix–vector products their copies of strided operands, on
+// the stack below EIGEN_STACK_ALLOCATION_LIMIT, 128 KB: far above the sizes of
+// a step); `dst` must not alias the operands, since every path writes with
+// noalias(). For operands and destinations with unit inner stride (every
+// block and transpose of the hierarchy kernels but single rows of
+// column-major matrices) the two large paths are compiled once in the library,
+// on column-major views (detail::large_product), rather than at each call
+// site.
 
 #include <Eigen/Core>
 #include <type_traits>
