@@ -10,6 +10,7 @@
 
 #include <limits>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -77,13 +78,30 @@ class HierarchyKernel final : public HierarchyKernelBase {
   /// joint task in the kernel compiled for n = 7).
   template <int Mi>
   void decompose_one_dof(int i, int& free, StackDecomposition& out);
-  /// Q_{i+1}, Q̇_{i+1} from Q_i, Q̇_i and task i's factors (6).
-  template <int Mi = Eigen::Dynamic>
+  /// Q_{i+1} from Q_i and task i's retained directions (6).
   void update_projector(int i, int rank);
-  /// Forms the last task's Q_r, Q̇_r if the last compute() left them out.
+  /// Forms the last task's Q_r if the last compute() left it out.
   void complete_projectors();
+  /// Forms Q̇_1 … Q̇_k where this step has not yet: each is formed only when a
+  /// task reads it (a task with one DoF left needs only Q̇_{i−1} z, see
+  /// decompose_one_dof()), or projector_dot() asks for it.
+  void form_qdot(int k);
+  /// Q̇_{j+1} = Q̇_j − Ẇ_j Y_jᵀ − W_j Ẏ_jᵀ, the derivative of (6), m_j = Mi.
+  template <int Mi>
+  void update_projector_dot(int j);
+  /// ż −= (Q̇_{j+1} − Q̇_j) z for the same update, without forming it.
+  template <int Mi>
+  void subtract_rate_along(int j, const Eigen::Ref<const VecN>& z, Eigen::Ref<VecN> zdot);
+  /// Calls f(std::integral_constant<int, Mi>()) with Mi = m_i where it is a
+  /// dimension compiled for (1, 2, 3, 6 or n), else Eigen::Dynamic.
+  template <typename F>
+  void with_task_dim(int mi, F&& f) const;
   template <typename Retained>
   void remove_from_basis(const Retained& S, int free);
+  /// Takes the retained directions of the tasks above task i out of the basis
+  /// Z_ (only a task on the factor path with d ≥ 2 reads Z_, so this is done
+  /// when one comes, not after every task).
+  void update_basis(int i);
 
   int dof_;
   const StackLayout layout_;
@@ -92,9 +110,14 @@ class HierarchyKernel final : public HierarchyKernelBase {
   Eigen::LLT<MatNN> llt_;
   MatNN R_, Rinv_, Rinv_dot_, X_, nn_;  // n×n
   MatNN Z_, C_;                         // basis of range(Q) (right columns), scratch
-  MatNN S_;  // n×rank: S Sᵀ = Y_i K_i⁺ Y_iᵀ, range(S) = Y_i's retained directions
+  int basis_done_ = 0;  // Z_ has the directions of the tasks above this one taken out
+  // how Q̇_k follows from Q̇_{k−1} (k = 1…r): task k−1's update, a copy (a task
+  // skipped) or zero (the ranks add up to n)
+  enum class RateStep : unsigned char { kUpdate, kCopy, kZero };
+  std::vector<RateStep> qdot_step_;
+  int qdot_formed_ = 0;     // Q̇_0 … Q̇_{qdot_formed_} are this step's
   MatXN A_, scratch_rows_;  // max m_i × n: B_i Z, scratch
-  MatNX one_dof_;           // n×5: the n-vectors of decompose_one_dof()
+  MatNX one_dof_;           // n×7: the n-vectors of decompose_one_dof()
   MatXN JR_, JRdot_;        // m×n: B = J R⁻¹ and Ḃ for the whole stack
   Vector<MatNN> Q_, Qdot_;  // r+1 weighted projectors
   std::vector<TruncatedGramPinv> gram_;
@@ -102,6 +125,11 @@ class HierarchyKernel final : public HierarchyKernelBase {
   // per task: m_i×n (Π_i Y_iᵀ), n×m_i (Y, Ẏ, Y K⁺, its derivative), m_i×m_i (K, K̇, K⁺, d(K⁺))
   std::vector<MatXN> PiYt_;
   std::vector<MatNX> Y_, Ydot_, W_, Wdot_;
+  // per task, n×m_i: S, S Sᵀ = Y_i K_i⁺ Y_iᵀ and range(S) = Y_i's retained
+  // directions (first rank columns), for Q_i (6) and the basis
+  std::vector<MatNX> S_;
+  // per task: the rank to take out of the basis (0: nothing) and the d before it
+  std::vector<int> basis_rank_, basis_free_;
   std::vector<Eigen::MatrixXd> K_, Kdot_, Kp_, Kpdot_;
 };
 
@@ -110,11 +138,11 @@ HierarchyKernel<N>::HierarchyKernel(int dof, const StackLayout& layout, double t
     : dof_(dof), layout_(layout), threshold_(threshold), llt_(dof) {
   const int n = dof, r = layout_.count();
   HITRACK_DEMAND(N == Eigen::Dynamic || N == dof);
-  for (MatNN* A : {&R_, &Rinv_, &Rinv_dot_, &X_, &nn_, &Z_, &C_, &S_}) A->setZero(n, n);
+  for (MatNN* A : {&R_, &Rinv_, &Rinv_dot_, &X_, &nn_, &Z_, &C_}) A->setZero(n, n);
   int largest = 1;
   for (int mi : layout_.dims) largest = std::max(largest, mi);
   A_.setZero(largest, n);
-  one_dof_.setZero(n, 5);
+  one_dof_.setZero(n, 7);
   scratch_rows_.setZero(largest, n);
   jbar_dot_rows_.setZero(largest, n);
   JR_.setZero(layout_.total, n);
@@ -124,11 +152,14 @@ HierarchyKernel<N>::HierarchyKernel(int dof, const StackLayout& layout, double t
   Q_.assign(r + 1, MatNN::Zero(n, n));
   Qdot_.assign(r + 1, MatNN::Zero(n, n));
   Q_[0].setIdentity();
+  basis_rank_.assign(r, 0);
+  qdot_step_.assign(r + 1, RateStep::kCopy);
+  basis_free_.assign(r, n);
   for (int i = 0; i < r; ++i) {
     const int mi = layout_.dims[i];
     gram_.emplace_back(mi);
     PiYt_.emplace_back(MatXN::Zero(mi, n));
-    for (auto* v : {&Y_, &Ydot_, &W_, &Wdot_}) v->emplace_back(MatNX::Zero(n, mi));
+    for (auto* v : {&Y_, &Ydot_, &W_, &Wdot_, &S_}) v->emplace_back(MatNX::Zero(n, mi));
     for (auto* v : {&K_, &Kdot_, &Kp_, &Kpdot_}) v->emplace_back(Eigen::MatrixXd::Zero(mi, mi));
   }
 }
@@ -145,7 +176,7 @@ void HierarchyKernel<N>::clear_task(int i, StackDecomposition& out) {
   out.smallest_retained[i] = std::numeric_limits<double>::infinity();
   out.largest_discarded[i] = 0.0;
   Q_[i + 1] = Q_[i];
-  Qdot_[i + 1] = Qdot_[i];
+  qdot_step_[i + 1] = RateStep::kCopy;
 }
 
 template <int N>
@@ -226,11 +257,15 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
   decomposed = 0;
   factored = 0;
   spent = 0;
-  int free = n;  // d: the columns Z_.rightCols(free) span range(Q_{i−1})
+  // d: once update_basis(i) has run, the columns Z_.rightCols(free) span range(Q_{i−1})
+  int free = n;
   Z_.setIdentity();
+  basis_done_ = 0;
+  qdot_formed_ = 0;
   for (int i = 0; i < r; ++i) {
     const int o = layout_.offsets[i], mi = layout_.dims[i];
     const auto Ji = J.middleRows(o, mi);
+    basis_rank_[i] = 0;
     // Proposition 3 (the tasks above use up every DoF: Q_{i−1} = 0) and an
     // exactly zero Jacobian (a gated-off chart) both give J̄_i = J̄_i⁺ = 0.
     if (out.total_rank >= n || Ji.isZero(0.0)) {
@@ -239,28 +274,28 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     }
     ++decomposed;
     // the task's products with its dimension fixed at compile time where it
-    // is a common one (1, 2, 3, 6 or n)
-    switch (mi) {
-      case 1:
-        decompose_task<1>(i, free, out);
-        break;
-      case 2:
-        decompose_task<2>(i, free, out);
-        break;
-      case 3:
-        decompose_task<3>(i, free, out);
-        break;
-      case 6:
-        decompose_task<6>(i, free, out);
-        break;
-      default:
-        if (mi == N)
-          decompose_task<N>(i, free, out);
-        else
-          decompose_task<Eigen::Dynamic>(i, free, out);
-    }
+    // is a common one
+    with_task_dim(mi, [&](auto dim) { decompose_task<decltype(dim)::value>(i, free, out); });
   }
   return true;
+}
+
+template <int N>
+template <typename F>
+void HierarchyKernel<N>::with_task_dim(int mi, F&& f) const {
+  switch (mi) {
+    case 1:
+      return f(std::integral_constant<int, 1>());
+    case 2:
+      return f(std::integral_constant<int, 2>());
+    case 3:
+      return f(std::integral_constant<int, 3>());
+    case 6:
+      return f(std::integral_constant<int, 6>());
+    default:
+      if (mi == N) return f(std::integral_constant<int, N>());
+      return f(std::integral_constant<int, Eigen::Dynamic>());
+  }
 }
 
 template <int N>
@@ -297,6 +332,7 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   if constexpr (Mi != Eigen::Dynamic) {
     if (factor && d == 1) return decompose_one_dof<Mi>(i, free, out);
   }
+  if (factor) update_basis(i);
   auto A = A_.topLeftCorner(mi, d);
   if (factor) set_product(A, B, Zd);
   if (unconstrained) {
@@ -323,6 +359,7 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
     ++spent;
   } else {
     // Ẏ_i and K̇_i = Ẏ_iᵀ Y_i + Y_iᵀ Ẏ_i
+    if (!unconstrained) form_qdot(i);
     if (unconstrained) {
       Yd = Bd.transpose();
     } else if (factor) {  // Q_{i−1} Ḃ_iᵀ = Z_d (Ḃ_i Z_d)ᵀ
@@ -382,12 +419,12 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   auto Pi_dot = out.Pi_dot.template block<Mi, Mi>(o, o, mi, mi);
   // S: n×rank with S Sᵀ = Y_i K_i⁺ Y_iᵀ and range(S) = the retained directions,
   // for Q_i (6) and the basis update
-  auto S = S_.leftCols(rank);
+  auto S = S_[i].leftCols(rank);
   if constexpr (kFullRankPath) {
     // Nothing discarded (every eigenvalue of K_i above the cut, the common case
-    // away from singularities): K_i = L Lᵀ, K_i⁺ = K_i⁻¹, d(K_i⁻¹) = −K_i⁻¹ K̇_i K_i⁻¹,
-    // Π_i = E, Π̇_i = 0 — the eigen-basis formulas with 𝓓 empty — and
-    // S = Y_i L⁻ᵀ, all at the compile-time m_i.
+    // away from singularities): K_i = L Lᵀ, K_i⁺ = K_i⁻¹ = L⁻ᵀ L⁻¹,
+    // d(K_i⁻¹) = −K_i⁻¹ K̇_i K_i⁻¹, Π_i = E, Π̇_i = 0 — the eigen-basis formulas
+    // with 𝓓 empty — and S = Y_i L⁻ᵀ, all at the compile-time m_i.
     Eigen::LLT<MatMM> llt;
     if (full_rank && llt.compute(K).info() != Eigen::Success) {
       // not positive definite to working precision (possible only with a cut
@@ -398,18 +435,27 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
       g.truncate(cut);
     }
     if (full_rank) {
-      Kp = llt.solve(MatMM::Identity());
+      // L⁻¹ by forward substitution (m_i³/6 multiply-adds, less than Eigen's
+      // solve of an identity right-hand side), then K_i⁻¹ and S from it
+      const MatMM L = llt.matrixL();
+      MatMM Linv = MatMM::Zero(mi, mi);
+      for (int j = 0; j < mi; ++j) {
+        Linv(j, j) = 1.0 / L(j, j);
+        for (int k = j + 1; k < mi; ++k) {
+          double sum = 0.0;
+          for (int l = j; l < k; ++l) sum += L(k, l) * Linv(l, j);
+          Linv(k, j) = -sum / L(k, k);
+        }
+      }
+      Kp.noalias() = Linv.transpose() * Linv;
       const MatMM KdKp = Kd * Kp;
       Kpd.noalias() = -Kp * KdKp;
       Pi.setIdentity();
       Pi_dot.setZero();
-      // S Lᵀ = Y_i column by column (forward substitution on n-vectors; Eigen's
-      // triangular solve of a matrix right-hand side allocates its blocks)
-      const MatMM L = llt.matrixL();
+      // S = Y_i L⁻ᵀ: column j from the first j + 1 columns of Y_i
       for (int j = 0; j < mi; ++j) {
-        S_.col(j) = Y.col(j);
-        for (int k = 0; k < j; ++k) S_.col(j) -= L(j, k) * S_.col(k);
-        S_.col(j) /= L(j, j);
+        S.col(j) = Y.col(0) * Linv(j, 0);
+        for (int k = 1; k <= j; ++k) S.col(j) += Y.col(k) * Linv(j, k);
       }
     }
   }
@@ -417,8 +463,8 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
     // Y_i U_𝓡 Λ_𝓡^(−1/2): the retained directions, normalised (column by
     // column: rank ≤ m_i)
     for (int k = 0; k < rank; ++k) {
-      S_.col(k).noalias() = Y * g.retained_eigenvectors().col(k).template head<Mi>(mi);
-      S_.col(k) /= std::sqrt(g.eigenvalues()(k));
+      S.col(k).noalias() = Y * g.retained_eigenvectors().col(k).template head<Mi>(mi);
+      S.col(k) /= std::sqrt(g.eigenvalues()(k));
     }
     g.pinv(Kp);
     g.projector(Pi);
@@ -457,11 +503,13 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   // (Proposition 3), which the subtraction would give only up to round-off.
   if (out.total_rank >= n) {
     Q_[i + 1].setZero();
-    Qdot_[i + 1].setZero();
-  } else if (i + 1 < r) {
-    update_projector<Mi>(i, rank);
+    qdot_step_[i + 1] = RateStep::kZero;
   } else {
-    last_rank_ = rank;
+    qdot_step_[i + 1] = RateStep::kUpdate;
+    if (i + 1 < r)
+      update_projector(i, rank);
+    else
+      last_rank_ = rank;
   }
 
   // The discarded singular values are treated as zero (Section IV-A), so the
@@ -484,8 +532,11 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
     set_product(jbar, PiYt, R_);
   }
 
-  // the basis of what is left, last: the products above read Z as it was
-  if (i + 1 < r && rank < free) remove_from_basis(S, free);
+  // the basis of what is left, when a task below needs it (update_basis())
+  if (i + 1 < r && rank < free) {
+    basis_rank_[i] = rank;
+    basis_free_[i] = free;
+  }
   free = std::max(free - rank, 0);  // rank ≤ free up to round-off; never negative
 }
 
@@ -502,14 +553,20 @@ void HierarchyKernel<N>::decompose_one_dof(int i, int& free, StackDecomposition&
   using VecM = Eigen::Matrix<double, Mi, 1>;
   using MatNM = Eigen::Matrix<double, N, Mi>;
   const int n = dof_, r = layout_.count(), o = layout_.offsets[i], mi = layout_.dims[i];
-  const MatNN& Qd = Qdot_[i];
   Eigen::Map<MatNM> Y(Y_[i].data(), n, mi), Yd(Ydot_[i].data(), n, mi), W(W_[i].data(), n, mi),
       Wd(Wdot_[i].data(), n, mi);
   Eigen::Map<MatNX> jbar_pinv(out.jbar_pinv.data(), n, layout_.total),
       jbar_pinv_dot(out.jbar_pinv_dot.data(), n, layout_.total);
   const auto B = JR_.template block<Mi, N>(o, 0, mi, n);
   const auto Bd = JRdot_.template block<Mi, N>(o, 0, mi, n);
-  const auto z = Z_.col(n - 1);
+  // Q_{i−1} = z zᵀ: z = Q_{i−1} e_k/√(Q_{i−1})_kk for its largest diagonal entry
+  // (≥ 1/n, tr Q_{i−1} = 1), which Q_{i−1} has at hand where the basis Z_ would
+  // need the Householder updates of the tasks above
+  const MatNN& Q = Q_[i];
+  Eigen::Index k = 0;
+  Q.diagonal().maxCoeff(&k);
+  auto z = one_dof_.col(5);
+  z = Q.col(k) / std::sqrt(Q(k, k));
   const VecM a = B * z;
   const double lambda = a.squaredNorm();  // = ‖Y_i‖², tr K_i
   Y.noalias() = z * a.transpose();
@@ -532,10 +589,22 @@ void HierarchyKernel<N>::decompose_one_dof(int i, int& free, StackDecomposition&
   out.largest_discarded[i] = 0.0;  // the other eigenvalues are exactly zero
   out.total_rank += 1;
 
-  // Ẏ_i = Q̇_{i−1} B_iᵀ + Q_{i−1} Ḃ_iᵀ = Q̇_{i−1} B_iᵀ + z (Ḃ_i z)ᵀ
-  set_product(Yd, Qd, B.transpose());
-  const VecM bdz = Bd * z;
-  Yd.noalias() += z * bdz.transpose();
+  // Ẏ_i = Q̇_{i−1} B_iᵀ + Q_{i−1} Ḃ_iᵀ. Q_{i−1} = z zᵀ is a projector along
+  // the motion, so Q̇_{i−1} = Q̇_{i−1} Q_{i−1} + Q_{i−1} Q̇_{i−1} = ż zᵀ + z żᵀ with
+  // ż = Q̇_{i−1} z (zᵀż = 0), and Ẏ_i = ż aᵀ + z (B_i ż + Ḃ_i z)ᵀ: ż from the
+  // last Q̇ formed and the updates since, Q̇_{i−1} itself not formed.
+  auto zdot = one_dof_.col(6);
+  zdot.noalias() = Qdot_[qdot_formed_] * z;
+  for (int j = qdot_formed_; j < i; ++j) {
+    if (qdot_step_[j + 1] == RateStep::kZero)
+      zdot.setZero();
+    else if (qdot_step_[j + 1] == RateStep::kUpdate)
+      with_task_dim(layout_.dims[j],
+                    [&](auto dim) { subtract_rate_along<decltype(dim)::value>(j, z, zdot); });
+  }
+  const VecM c = B * zdot + Bd * z;
+  Yd.noalias() = zdot * a.transpose();
+  Yd.noalias() += z * c.transpose();
   const VecM b = Yd.transpose() * z;
   const double ab = a.dot(b);
   const VecM nu = b - (ab / lambda) * a;
@@ -568,14 +637,16 @@ void HierarchyKernel<N>::decompose_one_dof(int i, int& free, StackDecomposition&
 
   // (6): with the ranks adding up to n, Q_i = Q̇_i = 0 (Proposition 3);
   // otherwise (the ranks above fell short of n − 1) S = Y_i u/√λ = z
-  S_.col(0) = z;
+  S_[i].col(0) = z;
   if (out.total_rank >= n) {
     Q_[i + 1].setZero();
-    Qdot_[i + 1].setZero();
-  } else if (i + 1 < r) {
-    update_projector<Mi>(i, 1);
+    qdot_step_[i + 1] = RateStep::kZero;
   } else {
-    last_rank_ = 1;
+    qdot_step_[i + 1] = RateStep::kUpdate;
+    if (i + 1 < r)
+      update_projector(i, 1);
+    else
+      last_rank_ = 1;
   }
 
   // Π_i Y_iᵀ = a zᵀ and the truncated J̄_i = Π_i Y_iᵀ R = a (Rᵀ z)ᵀ
@@ -589,19 +660,58 @@ void HierarchyKernel<N>::decompose_one_dof(int i, int& free, StackDecomposition&
 }
 
 template <int N>
-template <int Mi>
 void HierarchyKernel<N>::update_projector(int i, int rank) {
-  using MatNM = Eigen::Matrix<double, N, Mi>;
-  const int n = dof_, mi = layout_.dims[i];
-  const Eigen::Map<const MatNM> Y(Y_[i].data(), n, mi), Yd(Ydot_[i].data(), n, mi),
-      W(W_[i].data(), n, mi), Wd(Wdot_[i].data(), n, mi);
   // S Sᵀ = Y_i K_i⁺ Y_iᵀ as `rank` outer products s_k s_kᵀ, S_ as decompose_task()
   // left it: Y_i U_𝓡 Λ_𝓡^(−1/2), Y_i L⁻ᵀ (nothing discarded) or z (one DoF left)
   Q_[i + 1] = Q_[i];
-  for (int k = 0; k < rank; ++k) Q_[i + 1].noalias() -= S_.col(k) * S_.col(k).transpose();
-  Qdot_[i + 1] = Qdot_[i];
-  subtract_product(Qdot_[i + 1], Wd, Y.transpose());
-  subtract_product(Qdot_[i + 1], W, Yd.transpose());
+  for (int k = 0; k < rank; ++k) Q_[i + 1].noalias() -= S_[i].col(k) * S_[i].col(k).transpose();
+}
+
+template <int N>
+void HierarchyKernel<N>::form_qdot(int k) {
+  for (; qdot_formed_ < k; ++qdot_formed_) {
+    const int j = qdot_formed_;
+    switch (qdot_step_[j + 1]) {
+      case RateStep::kZero:
+        Qdot_[j + 1].setZero();
+        break;
+      case RateStep::kCopy:
+        Qdot_[j + 1] = Qdot_[j];
+        break;
+      case RateStep::kUpdate:
+        with_task_dim(layout_.dims[j],
+                      [&](auto dim) { update_projector_dot<decltype(dim)::value>(j); });
+        break;
+    }
+  }
+}
+
+template <int N>
+template <int Mi>
+void HierarchyKernel<N>::update_projector_dot(int j) {
+  using MatNM = Eigen::Matrix<double, N, Mi>;
+  const int n = dof_, mj = layout_.dims[j];
+  const Eigen::Map<const MatNM> Y(Y_[j].data(), n, mj), Yd(Ydot_[j].data(), n, mj),
+      W(W_[j].data(), n, mj), Wd(Wdot_[j].data(), n, mj);
+  Qdot_[j + 1] = Qdot_[j];
+  subtract_product(Qdot_[j + 1], Wd, Y.transpose());
+  subtract_product(Qdot_[j + 1], W, Yd.transpose());
+}
+
+template <int N>
+template <int Mi>
+void HierarchyKernel<N>::subtract_rate_along(int j, const Eigen::Ref<const VecN>& z,
+                                             Eigen::Ref<VecN> zdot) {
+  using MatNM = Eigen::Matrix<double, N, Mi>;
+  const int n = dof_, mj = layout_.dims[j];
+  const Eigen::Map<const MatNM> Y(Y_[j].data(), n, mj), Yd(Ydot_[j].data(), n, mj),
+      W(W_[j].data(), n, mj), Wd(Wdot_[j].data(), n, mj);
+  // (Ẇ_j Y_jᵀ + W_j Ẏ_jᵀ) z as two products through an m_j-vector
+  auto t = scratch_rows_.col(0).template head<Mi>(mj);
+  t.noalias() = Y.transpose() * z;
+  zdot.noalias() -= Wd * t;
+  t.noalias() = Yd.transpose() * z;
+  zdot.noalias() -= W * t;
 }
 
 template <int N>
@@ -635,6 +745,15 @@ void HierarchyKernel<N>::remove_from_basis(const Retained& S, int free) {
     w *= tau;
     Z_.col(first + k) -= w;
     for (int j = 0; j < free - k - 1; ++j) Z_.col(first + k + 1 + j) -= essential(j) * w;
+  }
+}
+
+template <int N>
+void HierarchyKernel<N>::update_basis(int i) {
+  // in the order of the stack, as each task's S is a basis within the Z it came after
+  for (; basis_done_ < i; ++basis_done_) {
+    const int j = basis_done_;
+    if (basis_rank_[j] > 0) remove_from_basis(S_[j].leftCols(basis_rank_[j]), basis_free_[j]);
   }
 }
 
@@ -674,8 +793,9 @@ template <int N>
 Eigen::MatrixXd HierarchyKernel<N>::projector_dot(int i) {
   // d(R⁻¹ Q R) = d(R⁻¹) Q R + R⁻¹ Q̇ R + R⁻¹ Q X R
   complete_projectors();
-  const MatNN& Q = Q_.at(i);
-  return Rinv_dot_ * Q * R_ + Rinv_ * Qdot_.at(i) * R_ + Rinv_ * Q * X_ * R_;
+  const MatNN& Q = Q_.at(i);  // throws for an i out of range, before form_qdot() reads it
+  form_qdot(i);
+  return Rinv_dot_ * Q * R_ + Rinv_ * Qdot_[i] * R_ + Rinv_ * Q * X_ * R_;
 }
 
 }  // namespace hitrack::detail

@@ -33,14 +33,17 @@
 //   Q̇_i = Q̇_{i−1} − d(Y_i K_i⁺ Y_iᵀ);  J̄_i = Π_i Y_iᵀ R, d(J̄_i) by the product rule
 //   (on request: jbar_dot()).
 // A task whose Jacobian is exactly zero (a gated-off chart) is skipped like a
-// Proposition-3 task. An orthonormal basis Z (n×d) of the freedom left,
-// range(Q_{i−1}), d = n − Σ ranks, is kept alongside (Householder reflections
-// remove each task's retained directions): a task with more rows than that
-// freedom (typically the final joint task, m_i = n, d ≪ n) gets its spectrum
-// from the d×d matrix (B_i Z)ᵀ(B_i Z) instead of the m_i×m_i K_i, and, as
-// Q_{i−1} = Z Zᵀ, forms its products with Y_i = Z (B_i Z)ᵀ at rank d. A task
-// with ‖Y_i‖_F < ε has rank 0 from its eigenvalues alone. T of (15) is not
-// formed: the laws apply T⁻¹ by forward substitution (form_transformation()).
+// Proposition-3 task. A task with more rows than the freedom left, d = n − Σ
+// ranks (typically the final joint task, m_i = n, d ≪ n), gets its spectrum
+// from the d×d matrix (B_i Z)ᵀ(B_i Z) instead of the m_i×m_i K_i, Z (n×d) an
+// orthonormal basis of range(Q_{i−1}), and, as Q_{i−1} = Z Zᵀ, forms its
+// products with Y_i = Z (B_i Z)ᵀ at rank d. Z is formed only for such a task
+// (Householder reflections remove the retained directions of the tasks above);
+// with d = 1 its one column z comes from Q_{i−1} = z zᵀ, and Q̇_{i−1} B_iᵀ from
+// ż = Q̇_{i−1} z, since Q̇_{i−1} = ż zᵀ + z żᵀ. Each Q̇_i is formed only when a
+// task below or projector_dot() reads it. A task with ‖Y_i‖_F < ε has rank 0
+// from its eigenvalues alone. T of (15) is not formed: the laws apply T⁻¹ by
+// forward substitution (form_transformation()).
 
 #include <memory>
 
