@@ -184,19 +184,29 @@ TEST(Allocation, ReferencesSharingOneJointTrajectoryAllocateNothing) {
 // (sizes the robot stacks do not reach: the Jacobi-SVD path of a 12-row task
 // with 20 DoF free, the factor path's Jacobi rotations with 21 DoF left,
 // Eigen's GEMM branch of the products) and n = 7, 6 (the hierarchy kernels
-// compiled for those n); the factor path of the joint task in each.
+// compiled for those n); the factor path of the joint task in each. With one
+// DoF left below a task of a run-time m_i (4): the joint task at n = 7, and a
+// 2-row task in the run-time-size kernel (n = 8), whose ż reads the Q̇ updates
+// of the tasks above without forming Q̇.
 TEST(Allocation, StacksOfEverySizeClassAllocateNothing) {
   std::mt19937 rng(31);
-  for (const auto& [n, dims] : std::vector<std::pair<int, std::vector<int>>>{
-           {12, {3, 4, 12}}, {20, {12, 20}}, {24, {3, 24}}, {7, {3, 2, 7}}, {6, {3, 2, 6}}}) {
+  for (const auto& [n, dims] : std::vector<std::pair<int, std::vector<int>>>{{12, {3, 4, 12}},
+                                                                             {20, {12, 20}},
+                                                                             {24, {3, 24}},
+                                                                             {7, {3, 2, 7}},
+                                                                             {6, {3, 2, 6}},
+                                                                             {7, {4, 2, 7}},
+                                                                             {8, {3, 4, 2}}}) {
     const StackLayout layout(dims);
     const int m = layout.total;
     const Eigen::MatrixXd G = random_matrix(rng, n, n), S = random_matrix(rng, n, n);
     const Eigen::MatrixXd M = G * G.transpose() + n * Eigen::MatrixXd::Identity(n, n);
     const Eigen::MatrixXd C = S, Mdot = S + S.transpose();
     Eigen::MatrixXd J = random_matrix(rng, m, n), Jdot = random_matrix(rng, m, n);
-    J.bottomRows(n).setIdentity();
-    Jdot.bottomRows(n).setZero();
+    if (dims.back() == n) {  // a joint task last
+      J.bottomRows(n).setIdentity();
+      Jdot.bottomRows(n).setZero();
+    }
     const Eigen::VectorXd g = random_vector(rng, n, -1, 1), qd = random_vector(rng, n, -1, 1);
     const Eigen::VectorXd xd = random_vector(rng, m, -1, 1), xdd = random_vector(rng, m, -1, 1),
                           err = random_vector(rng, m, -0.1, 0.1);
@@ -233,7 +243,7 @@ TEST(Allocation, StacksOfEverySizeClassAllocateNothing) {
     EXPECT_EQ(g_allocations, 0) << "n = " << n;
     EXPECT_GT((v_r - v_r_bounded).cwiseAbs().maxCoeff(), 1e-3) << "the bound was active";
     EXPECT_TRUE(tau.allFinite());
-    EXPECT_EQ(h.factored_tasks(), 1) << "the joint task takes the factor path";
+    EXPECT_EQ(h.factored_tasks(), 1) << "the last task takes the factor path, n = " << n;
     EXPECT_EQ(h.compiled_dof(), n <= 7 ? n : -1) << "n = 6, 7 run the kernels compiled for them";
   }
 }

@@ -89,7 +89,7 @@ class HierarchyKernel final : public HierarchyKernelBase {
   /// Q̇_{j+1} = Q̇_j − Ẇ_j Y_jᵀ − W_j Ẏ_jᵀ, the derivative of (6), m_j = Mi.
   template <int Mi>
   void update_projector_dot(int j);
-  /// ż −= (Q̇_{j+1} − Q̇_j) z for the same update, without forming it.
+  /// ż += (Q̇_{j+1} − Q̇_j) z = −(Ẇ_j Y_jᵀ + W_j Ẏ_jᵀ) z, without forming Q̇_{j+1}.
   template <int Mi>
   void subtract_rate_along(int j, const Eigen::Ref<const VecN>& z, Eigen::Ref<VecN> zdot);
   /// Calls f(std::integral_constant<int, Mi>()) with Mi = m_i where it is a
@@ -99,8 +99,8 @@ class HierarchyKernel final : public HierarchyKernelBase {
   template <typename Retained>
   void remove_from_basis(const Retained& S, int free);
   /// Takes the retained directions of the tasks above task i out of the basis
-  /// Z_ (only a task on the factor path with d ≥ 2 reads Z_, so this is done
-  /// when one comes, not after every task).
+  /// Z_ (only a task on the factor path reads Z_, one with d = 1 and a compiled
+  /// m_i not even then, so this is done when one comes, not after every task).
   void update_basis(int i);
 
   int dof_;
@@ -559,14 +559,16 @@ void HierarchyKernel<N>::decompose_one_dof(int i, int& free, StackDecomposition&
       jbar_pinv_dot(out.jbar_pinv_dot.data(), n, layout_.total);
   const auto B = JR_.template block<Mi, N>(o, 0, mi, n);
   const auto Bd = JRdot_.template block<Mi, N>(o, 0, mi, n);
-  // Q_{i−1} = z zᵀ: z = Q_{i−1} e_k/√(Q_{i−1})_kk for its largest diagonal entry
-  // (≥ 1/n, tr Q_{i−1} = 1), which Q_{i−1} has at hand where the basis Z_ would
-  // need the Householder updates of the tasks above
+  // Q_{i−1} = z zᵀ: z is the column Q_{i−1} e_k = z z_k of the largest diagonal
+  // entry z_k² (≥ 1/n, tr Q_{i−1} = 1), normalised (to unit length whatever
+  // the round-off in Q_{i−1}); Q_{i−1} has it at hand where the basis Z_ would
+  // need the Householder updates of the tasks above. A zero or non-finite
+  // column gives a non-finite z, so rank 0 below.
   const MatNN& Q = Q_[i];
   Eigen::Index k = 0;
   Q.diagonal().maxCoeff(&k);
   auto z = one_dof_.col(5);
-  z = Q.col(k) / std::sqrt(Q(k, k));
+  z = Q.col(k) / Q.col(k).norm();
   const VecM a = B * z;
   const double lambda = a.squaredNorm();  // = ‖Y_i‖², tr K_i
   Y.noalias() = z * a.transpose();

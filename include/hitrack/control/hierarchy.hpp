@@ -39,7 +39,8 @@
 // orthonormal basis of range(Q_{i−1}), and, as Q_{i−1} = Z Zᵀ, forms its
 // products with Y_i = Z (B_i Z)ᵀ at rank d. Z is formed only for such a task
 // (Householder reflections remove the retained directions of the tasks above);
-// with d = 1 its one column z comes from Q_{i−1} = z zᵀ, and Q̇_{i−1} B_iᵀ from
+// with d = 1 and an m_i the kernel is compiled for (1, 2, 3, 6, n) its one
+// column z comes from Q_{i−1} = z zᵀ instead, and Q̇_{i−1} B_iᵀ from
 // ż = Q̇_{i−1} z, since Q̇_{i−1} = ż zᵀ + z żᵀ. Each Q̇_i is formed only when a
 // task below or projector_dot() reads it. A task with ‖Y_i‖_F < ε has rank 0
 // from its eigenvalues alone. T of (15) is not formed: the laws apply T⁻¹ by
