@@ -76,3 +76,53 @@ TEST(JacobiEigen, ConvergesInAFewSweeps) {
     EXPECT_LE(e.compute(R * R.transpose()), 12) << k;
   }
 }
+
+// The fixed-size eigenvalues (the hierarchy's full-rank test of 2- and 3-row
+// tasks) against Eigen's solver: random symmetric and PSD matrices of rank
+// 0 … k − 1 (whose zero eigenvalues must come out at round-off), graded ones
+// (a task near a singularity, λ_min/λ_max = 10⁻¹²: every eigenvalue to a few
+// units of round-off of ‖G‖, which is all its entries determine), a repeated
+// eigenvalue and the zero matrix (exact).
+template <int K>
+void expect_fixed_eigenvalues_agree(std::mt19937& rng) {
+  using Fixed = Eigen::Matrix<double, K, K>;
+  auto check = [](const Fixed& G, double tolerance, const std::string& what) {
+    const Eigen::Matrix<double, K, 1> lambda = hitrack::jacobi_eigenvalues<K>(G);
+    const Eigen::SelfAdjointEigenSolver<Fixed> ref(G, Eigen::EigenvaluesOnly);
+    for (int a = 0; a < K; ++a) {
+      EXPECT_NEAR(lambda(a), ref.eigenvalues()(K - 1 - a), tolerance) << what << " λ_" << a;
+      if (a > 0) {
+        EXPECT_GE(lambda(a - 1), lambda(a)) << what;
+      }
+    }
+    return lambda;
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    const Fixed R = random_matrix(rng, K, K);
+    const Fixed symmetric = R + R.transpose();
+    check(symmetric, 1e-13 * std::max(1.0, max_abs(symmetric)), "symmetric");
+    for (int rank = 0; rank < K; ++rank) {
+      const Eigen::MatrixXd A = random_matrix(rng, K, rank);
+      const Fixed gram = A * A.transpose();
+      const Eigen::Matrix<double, K, 1> lambda =
+          check(gram, 1e-13 * std::max(1.0, max_abs(gram)), "rank " + std::to_string(rank));
+      for (int a = rank; a < K; ++a) EXPECT_LT(std::abs(lambda(a)), 1e-14 * (1.0 + lambda(0)));
+    }
+    // graded: Q diag(1, 10⁻⁶, 10⁻¹²) Qᵀ
+    const Fixed Q = Eigen::HouseholderQR<Fixed>(Fixed(random_matrix(rng, K, K))).householderQ();
+    Eigen::Matrix<double, K, 1> d;
+    for (int a = 0; a < K; ++a) d(a) = std::pow(1e-6, a);
+    const Fixed graded = Q * d.asDiagonal() * Q.transpose();
+    const Eigen::Matrix<double, K, 1> lambda = hitrack::jacobi_eigenvalues<K>(graded);
+    for (int a = 0; a < K; ++a) EXPECT_NEAR(lambda(a), d(a), 1e-15 * K) << "graded λ_" << a;
+  }
+  Fixed repeated = 2.0 * Fixed::Identity();
+  EXPECT_EQ(hitrack::jacobi_eigenvalues<K>(repeated), (Eigen::Matrix<double, K, 1>::Constant(2.0)));
+  EXPECT_EQ(hitrack::jacobi_eigenvalues<K>(Fixed::Zero()), (Eigen::Matrix<double, K, 1>::Zero()));
+}
+
+TEST(JacobiEigen, FixedSizeEigenvaluesAgreeWithEigensSolver) {
+  std::mt19937 rng(21);
+  expect_fixed_eigenvalues_agree<2>(rng);
+  expect_fixed_eigenvalues_agree<3>(rng);
+}

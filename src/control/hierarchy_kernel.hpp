@@ -384,8 +384,7 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
       set_product(K, Y.transpose(), Y);
       // A task compiled for its m_i (2, 3, 6, and n in the kernels for n = 6, 7)
       // asks for the eigenvalues first: if none is discarded, K_i⁺ = K_i⁻¹ comes
-      // from a Cholesky factor below, and the eigenvectors are never needed (the
-      // same eigenvalues, so the same rank)
+      // from a Cholesky factor below, and the eigenvectors are never needed
       if (kFullRankPath)
         g.decompose_eigenvalues(K);
       else
@@ -397,8 +396,17 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   const double cut = std::max(threshold_ * threshold_, floor);
   int rank = g.truncate(cut);
   bool full_rank = kFullRankPath && !factor && rank == mi && !spent_now;
+  // Nothing discarded: K_i = L Lᵀ. A K_i that is not positive definite to
+  // working precision all the same (possible only with a cut near round-off,
+  // ε = 0) takes the eigen-basis formulas instead.
+  Eigen::LLT<MatMM> llt;
+  if constexpr (kFullRankPath) {
+    if (full_rank && llt.compute(K).info() != Eigen::Success) full_rank = false;
+  }
   if (kFullRankPath && !factor && !spent_now && !full_rank) {
-    g.decompose(K);  // something is discarded: the eigen-basis formulas need U
+    // the eigen-basis formulas need U; the rank is that of these eigenvalues
+    // (the eigenvalues-only solver may differ from them by round-off)
+    g.decompose(K);
     rank = g.truncate(cut);
   }
   out.ranks[i] = rank;
@@ -425,15 +433,6 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
     // away from singularities): K_i = L Lᵀ, K_i⁺ = K_i⁻¹ = L⁻ᵀ L⁻¹,
     // d(K_i⁻¹) = −K_i⁻¹ K̇_i K_i⁻¹, Π_i = E, Π̇_i = 0 — the eigen-basis formulas
     // with 𝓓 empty — and S = Y_i L⁻ᵀ, all at the compile-time m_i.
-    Eigen::LLT<MatMM> llt;
-    if (full_rank && llt.compute(K).info() != Eigen::Success) {
-      // not positive definite to working precision (possible only with a cut
-      // near round-off, ε = 0): the eigen-basis formulas below instead, from
-      // the same eigenvalues and so the same rank
-      full_rank = false;
-      g.decompose(K);
-      g.truncate(cut);
-    }
     if (full_rank) {
       // L⁻¹ by forward substitution (m_i³/6 multiply-adds, less than Eigen's
       // solve of an identity right-hand side), then K_i⁻¹ and S from it

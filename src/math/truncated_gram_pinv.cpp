@@ -11,14 +11,24 @@ namespace hitrack {
 
 namespace {
 
-// The eigenproblem of a symmetric k×k matrix (lower triangle read) by Eigen's
-// tridiagonal QL solver compiled for that k: k = 2, 3 (the orientation and
-// planar tasks) without the overhead of run-time sizes. Eigenvalues descending;
-// the eigenvectors into V's columns unless `options` is EigenvaluesOnly.
+// The eigenproblem of a symmetric k×k matrix (lower triangle read) compiled for
+// that k: k = 2, 3 (the orientation and planar tasks) without the overhead of
+// run-time sizes. Eigenvalues descending; the eigenvectors into V's columns
+// unless `options` is EigenvaluesOnly. The eigenvalues alone (the full-rank
+// test of every step) by cyclic Jacobi sweeps (jacobi_eigenvalues), which take
+// less than half the instructions of Eigen's tridiagonal QL solver at these
+// sizes; with the eigenvectors (only where a direction is discarded), by that
+// solver.
 template <int k, typename Matrix, typename Vectors>
 void fixed_size_eigen(const Matrix& G, Eigen::VectorXd& lambda, Vectors& V, int options) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, k, k>> es(
-      G.template topLeftCorner<k, k>(), options);
+  using Fixed = Eigen::Matrix<double, k, k>;
+  if (options == Eigen::EigenvaluesOnly) {
+    const Fixed symmetric =
+        G.template topLeftCorner<k, k>().template selfadjointView<Eigen::Lower>();
+    lambda.template head<k>() = jacobi_eigenvalues<k>(symmetric);
+    return;
+  }
+  const Eigen::SelfAdjointEigenSolver<Fixed> es(G.template topLeftCorner<k, k>(), options);
   for (int a = 0; a < k; ++a) lambda(a) = es.eigenvalues()(k - 1 - a);
   if (options == Eigen::ComputeEigenvectors)
     for (int a = 0; a < k; ++a) V.col(a) = es.eigenvectors().col(k - 1 - a);
@@ -95,6 +105,9 @@ void TruncatedGramPinv::decompose_eigenvalues(const Eigen::Ref<const Eigen::Matr
   if (dim_ == 1 || dim_ > kSmallCapacity || !K.allFinite()) return decompose(K);
   rank_ = 0;
   factor_cols_ = 0;
+  // the sizes compiled for, straight from K (lower triangle)
+  if (dim_ == 2) return fixed_size_eigen<2>(K, lambda_, U_, Eigen::EigenvaluesOnly);
+  if (dim_ == 3) return fixed_size_eigen<3>(K, lambda_, U_, Eigen::EigenvaluesOnly);
   small_input_ = K;
   small_eigen(small_input_, U_, Eigen::EigenvaluesOnly);
 }

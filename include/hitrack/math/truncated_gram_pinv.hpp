@@ -74,8 +74,10 @@ class TruncatedGramPinv {
   /// @pre 1 ≤ d ≤ k and A has k rows (checked by HITRACK_ASSERT only).
   /// @realtime
   void decompose_factor(const Eigen::Ref<const Eigen::MatrixXd>& A);
-  /// Eigenvalues only: the same eigenvalues() as decompose() (the same
-  /// tridiagonalisation and QL steps, bit for bit), for deciding the rank.
+  /// Eigenvalues only, for deciding the rank: those of decompose() up to
+  /// round-off (for k = 2, 3 by Jacobi sweeps, jacobi_eigenvalues(); for other
+  /// k by the same solver as decompose(), bit for bit). A caller that goes on
+  /// to decompose() takes the rank from that.
   /// Afterwards only eigenvalues(), truncate() and rank() are valid; the
   /// eigenvectors, pinv(), projector() and derivatives() need decompose().
   /// @param K  k×k, symmetric.
