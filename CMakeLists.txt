@@ -35,6 +35,17 @@ function(hitrack_target_warnings target)
     $<$<BOOL:${HITRACK_WARNINGS_AS_ERRORS}>:-Werror>)
 endfunction()
 
+# ---------------------------------------------------------------- target CPU
+# -march=native compiles for the build machine's instruction set (AVX2 and FMA
+# on most x86-64 of the last decade). Off by default: binaries travel, and
+# with AVX Eigen aligns fixed-size members to 32 bytes, so the layout of
+# hitrack's classes changes: a program linking a library built so must be
+# compiled with the same flag. Its measured effect: docs/performance.md.
+option(HITRACK_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" OFF)
+if(HITRACK_NATIVE_ARCH)
+  add_compile_options(-march=native)
+endif()
+
 # ---------------------------------------------------------------- sanitizers
 # e.g. -DHITRACK_SANITIZERS=address,undefined (scripts/test.sh builds the suite
 # so, with clang, in a second build folder). Every target is instrumented; a

@@ -16,7 +16,7 @@ namespace {
 // run-time sizes. Eigenvalues descending; the eigenvectors into V's columns
 // unless `options` is EigenvaluesOnly. The eigenvalues alone (the full-rank
 // test of every step) by cyclic Jacobi sweeps (jacobi_eigenvalues), which take
-// less than half the instructions of Eigen's tridiagonal QL solver at these
+// about half the instructions of Eigen's tridiagonal QL solver at these
 // sizes; with the eigenvectors (only where a direction is discarded), by that
 // solver.
 template <int k, typename Matrix, typename Vectors>

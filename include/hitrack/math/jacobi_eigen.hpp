@@ -23,7 +23,7 @@
 // eigenvalues the hierarchy's truncation test needs every step): the same
 // cyclic order and skip rule, the 2×2 symmetric Schur rotation of the same
 // section written out on the symmetric entries, no rotations kept. Eigen's
-// tridiagonal QL solver compiled for K = 3 takes about 2.4 times as many
+// tridiagonal QL solver compiled for K = 3 takes about twice as many
 // instructions.
 
 #include <algorithm>
