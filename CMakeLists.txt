@@ -40,7 +40,8 @@ endfunction()
 # on most x86-64 of the last decade). Off by default: binaries travel, and
 # with AVX Eigen aligns fixed-size members to 32 bytes, so the layout of
 # hitrack's classes changes: a program linking a library built so must be
-# compiled with the same flag. Its measured effect: docs/performance.md.
+# compiled with the same flag (hitrack_core's exported target carries it, so
+# CMake consumers get it). Its measured effect: docs/performance.md.
 option(HITRACK_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" OFF)
 if(HITRACK_NATIVE_ARCH)
   add_compile_options(-march=native)

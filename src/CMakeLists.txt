@@ -116,6 +116,11 @@ endfunction()
 
 hitrack_add_library(hitrack_core core ${HITRACK_CORE_SOURCES})
 target_link_libraries(hitrack_core PUBLIC Eigen3::Eigen)
+# Built with -march=native, hitrack's classes have Eigen's AVX alignment: a
+# program that links them needs the same flag, so it is part of the interface
+if(HITRACK_NATIVE_ARCH)
+  target_compile_options(hitrack_core INTERFACE -march=native)
+endif()
 
 hitrack_add_library(hitrack_urdf urdf ${HITRACK_URDF_SOURCES})
 target_link_libraries(hitrack_urdf PUBLIC hitrack_core

@@ -83,7 +83,7 @@ Eigen::Matrix<double, K, 1> jacobi_eigenvalues(const Eigen::Matrix<double, K, K>
         if (!(std::abs(apq) > threshold)) continue;
         rotated = true;
         // t = tan θ of the rotation that annihilates A_pq, |θ| ≤ π/4; the skip
-        // rule bounds |τ| by 1/(4ε), so τ² cannot overflow
+        // rule bounds |τ| by 1/(2ε), so τ² cannot overflow
         const double tau = (A(q, q) - A(p, p)) / (2.0 * apq);
         const double t = std::copysign(1.0, tau) / (std::abs(tau) + std::sqrt(1.0 + tau * tau));
         const double c = 1.0 / std::sqrt(1.0 + t * t), s = t * c;

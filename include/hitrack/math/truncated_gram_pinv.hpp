@@ -22,8 +22,9 @@
 // truncated inverse itself jumps.
 //
 // The eigenproblem is solved by Eigen's SelfAdjointEigenSolver on a matrix of
-// fixed capacity (k ≤ 8: no heap allocation at any size) and by a Jacobi SVD of
-// K for larger k. When a factor K = A Aᵀ with d < k columns is at hand
+// fixed capacity (k ≤ 8: no heap allocation at any size; the eigenvalues
+// alone of k = 2, 3 by jacobi_eigenvalues) and by a Jacobi SVD of K for
+// larger k. When a factor K = A Aᵀ with d < k columns is at hand
 // (decompose_factor; d ≤ 8 by the same fixed-capacity solver, larger d by
 // cyclic Jacobi rotations on storage sized for k, JacobiEigen), the d×d
 // problem AᵀA = V Λ Vᵀ gives the same nonzero
