@@ -175,6 +175,13 @@ MUTATIONS = [
         "a_ -= 0.0 * c_.cwiseProduct(*out.s);",
         "acceleration-level baselines: the − c s term of the task acceleration dropped",
     ),
+    Mutation(
+        "spent_task_keeps_roundoff_rank",
+        "src/control/hierarchy_kernel.hpp",
+        "  if (spent_now) rank = 0;",
+        "  if (false) rank = 0;",
+        "hierarchy: a task with tr K_i < ε² keeps an eigenvalue computed a few ulps above the cut",
+    ),
 ]
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

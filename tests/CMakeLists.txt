@@ -33,11 +33,13 @@ endif()
 # sanitizer's, so that test is not built in a sanitizer build), "package" (an
 # outside project built against the installed tree), "study" (long parameter
 # studies: Release run only), "long" (full closed-loop scenario runs that take
-# minutes under the sanitizers: Release run only), "unit" for the rest.
+# minutes under the sanitizers: Release run only), "unit" for the rest. A
+# sanitizer build leaves out the tests it would not run (allocation, study,
+# long), which saves their instrumented compiles.
 foreach(src ${HITRACK_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   set(label unit)
-  if(name STREQUAL "test_allocation" AND HITRACK_SANITIZERS)
+  if(HITRACK_SANITIZERS AND name MATCHES "^test_(allocation|robustness_study|limits_fig6)$")
     continue()
   elseif(name STREQUAL "test_robustness_study")
     set(label study)

@@ -422,6 +422,57 @@ TEST(Hierarchy, ASingularValueEqualToEpsilonIsDropped) {
   }
 }
 
+// A task at the edge of the truncation: the first task (M = E, so J̄_1 R⁻¹ =
+// J_1) nearly of rank 1 with ‖J_1‖_F² one to a few ulps under ε², where the
+// computed trace of K_1 = J_1 J_1ᵀ and its computed largest eigenvalue can fall
+// on either side of ε². The rank is then round-off's choice, 0 or 1, but the
+// decomposition must be the one of that rank: with rank 0 the task's columns
+// of J̄⁺ vanish, with rank 1 they are v_1 σ_1⁻¹ u_1ᵀ of the SVD of J_1; the
+// joint task below takes what is left. Rows 1, 2, 3 (the compile-time kernels)
+// and 4, on both kernels.
+TEST(Hierarchy, ATaskAtTheTruncationEdgeIsDecomposedAtTheRankItGets) {
+  const double eps = 0.05;
+  const int n = 7;
+  std::mt19937 rng(91);
+  const Eigen::MatrixXd M = Eigen::MatrixXd::Identity(n, n), Z = Eigen::MatrixXd::Zero(n, n);
+  int rank_one = 0, rank_zero = 0;
+  for (const int m : {1, 2, 3, 4}) {
+    for (const Hierarchy::Kernel kernel :
+         {Hierarchy::Kernel::automatic, Hierarchy::Kernel::dynamic}) {
+      Hierarchy h(n, StackLayout({m, n}), eps, kernel);
+      for (int trial = 0; trial < 200; ++trial) {
+        Eigen::MatrixXd J = Eigen::MatrixXd::Zero(m + n, n);
+        auto J1 = J.topRows(m);
+        J1 = random_matrix(rng, m, 1) * random_matrix(rng, 1, n) + 1e-9 * random_matrix(rng, m, n);
+        J1 *= eps / J1.norm();
+        while (!(J1.squaredNorm() < eps * eps)) J1 *= 1.0 - 0x1p-52;
+        J.bottomRows(n).setIdentity();
+        ASSERT_TRUE(h.compute(M, Z, J, Eigen::MatrixXd::Zero(m + n, n)));
+        const StackDecomposition& d = h.result();
+        const int rank = d.ranks[0];
+        ASSERT_TRUE(rank == 0 || rank == 1) << "m = " << m << ", trial " << trial;
+        EXPECT_EQ(d.ranks[1], n - rank);
+        Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(n, m);
+        if (rank == 1) {
+          const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J1,
+                                                      Eigen::ComputeFullU | Eigen::ComputeFullV);
+          expected =
+              svd.matrixV().col(0) * svd.matrixU().col(0).transpose() / svd.singularValues()(0);
+          ++rank_one;
+        } else {
+          ++rank_zero;
+        }
+        EXPECT_LT((d.jbar_pinv.leftCols(m) - expected).norm(), 1e-9 / eps)
+            << "m = " << m << ", trial " << trial << ", rank " << rank;
+        EXPECT_TRUE(d.jbar_pinv.allFinite() && d.jbar_pinv_dot.allFinite());
+      }
+    }
+  }
+  // both outcomes occur, so both branches above are exercised
+  EXPECT_GT(rank_one, 0);
+  EXPECT_GT(rank_zero, 0);
+}
+
 // The factor path (a task with more rows than the d DoF left, K_i = A Aᵀ from
 // the d×d problem of AᵀA) when one of the d eigenvalues is discarded but not
 // zero (0 < σ ≤ ε): the derivatives then need the correction of the discarded

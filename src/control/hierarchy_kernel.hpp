@@ -395,6 +395,9 @@ void HierarchyKernel<N>::decompose_task(int i, int& free, StackDecomposition& ou
   const double floor = std::max(mi, n) * std::numeric_limits<double>::epsilon() * largest;
   const double cut = std::max(threshold_ * threshold_, floor);
   int rank = g.truncate(cut);
+  // tr K_i < ε² bounds the eigenvalues exactly; one computed a few ulps above
+  // the cut is round-off, and the spent path formed neither U nor K̇_i
+  if (spent_now) rank = 0;
   bool full_rank = kFullRankPath && !factor && rank == mi && !spent_now;
   // Nothing discarded: K_i = L Lᵀ. A K_i that is not positive definite to
   // working precision all the same (possible only with a cut near round-off,

@@ -26,16 +26,12 @@ int JacobiEigen::compute(const Eigen::Ref<const Eigen::MatrixXd>& G) {
   auto V = V_.topLeftCorner(k, k);
   A = G;
   V.setIdentity();
-  const double precision = 2.0 * std::numeric_limits<double>::epsilon();
-  const double tiny = std::numeric_limits<double>::min();
   int sweeps = 0;
   for (bool rotated = k > 1; rotated && sweeps < kMaxSweeps; ++sweeps) {
     rotated = false;
     for (int p = 0; p < k - 1; ++p) {
       for (int q = p + 1; q < k; ++q) {
-        const double threshold =
-            std::max(tiny, precision * std::max(std::abs(A(p, p)), std::abs(A(q, q))));
-        if (!(std::abs(A(p, q)) > threshold)) continue;
+        if (!(std::abs(A(p, q)) > jacobi_skip_threshold(A(p, p), A(q, q)))) continue;
         rotated = true;
         Eigen::JacobiRotation<double> J;
         J.makeJacobi(A, p, q);  // Jᵀ [A_pp A_pq; A_pq A_qq] J is diagonal

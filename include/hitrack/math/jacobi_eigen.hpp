@@ -34,6 +34,14 @@
 
 namespace hitrack {
 
+/// The skip rule of both solvers: the pair (p, q) is left alone once
+/// |A_pq| ≤ jacobi_skip_threshold(A_pp, A_qq) = max(tiny, 2ε·max(|A_pp|, |A_qq|)).
+/// @realtime
+inline double jacobi_skip_threshold(double app, double aqq) {
+  return std::max(std::numeric_limits<double>::min(), 2.0 * std::numeric_limits<double>::epsilon() *
+                                                          std::max(std::abs(app), std::abs(aqq)));
+}
+
 class JacobiEigen {
  public:
   /// @param capacity  the largest k to be solved (≥ 1).
@@ -70,17 +78,13 @@ template <int K>
 Eigen::Matrix<double, K, 1> jacobi_eigenvalues(const Eigen::Matrix<double, K, K>& G) {
   static_assert(K >= 1, "a size fixed at compile time");
   Eigen::Matrix<double, K, K> A = G;
-  const double precision = 2.0 * std::numeric_limits<double>::epsilon();
-  const double tiny = std::numeric_limits<double>::min();
   bool rotated = K > 1;
   for (int sweep = 0; rotated && sweep < JacobiEigen::kMaxSweeps; ++sweep) {
     rotated = false;
     for (int p = 0; p < K - 1; ++p) {
       for (int q = p + 1; q < K; ++q) {
         const double apq = A(p, q);
-        const double threshold =
-            std::max(tiny, precision * std::max(std::abs(A(p, p)), std::abs(A(q, q))));
-        if (!(std::abs(apq) > threshold)) continue;
+        if (!(std::abs(apq) > jacobi_skip_threshold(A(p, p), A(q, q)))) continue;
         rotated = true;
         // t = tan θ of the rotation that annihilates A_pq, |θ| ≤ π/4; the skip
         // rule bounds |τ| by 1/(2ε), so τ² cannot overflow
