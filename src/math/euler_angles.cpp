@@ -148,6 +148,8 @@ Eigen::Vector3i euler_axes(EulerSequence sequence) {
 }
 
 double wrap_angle(double angle) {
+  // already in (−π, π]: std::remainder would return it unchanged, at a cost
+  if (angle > -kPi && angle <= kPi) return angle;
   if (!std::isfinite(angle)) return angle;
   double r = std::remainder(angle, 2.0 * kPi);  // [−π, π]
   if (r <= -kPi) r += 2.0 * kPi;

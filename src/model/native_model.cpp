@@ -55,6 +55,30 @@ Payload nominal_inertia(const NativeModel::Body& b) {
   return p;
 }
 
+// The index a of a joint axis that is exactly ±e_a, or −1 for another axis.
+int coordinate_axis(const Eigen::Vector3d& u) {
+  for (int a = 0; a < 3; ++a)
+    if (std::abs(u(a)) == 1.0 && u((a + 1) % 3) == 0.0 && u((a + 2) % 3) == 0.0) return a;
+  return -1;
+}
+
+// J R_u(q) for a unit axis u. About ±e_a (most URDF joints) R_u(q) turns only
+// the two columns of J other than a, in their plane: 12 products, where the
+// general path forms R_u(q) from Rodrigues' formula and a 3 × 3 product.
+void rotate_about_joint_axis(const Eigen::Matrix3d& J, const Eigen::Vector3d& u, double q,
+                             Eigen::Matrix3d& out) {
+  const int a = coordinate_axis(u);
+  if (a < 0) {
+    out.noalias() = J * Eigen::AngleAxisd(q, u).toRotationMatrix();
+    return;
+  }
+  const int p = (a + 1) % 3, r = (a + 2) % 3;
+  const double c = std::cos(q), s = u(a) * std::sin(q);
+  out.col(a) = J.col(a);
+  out.col(p) = c * J.col(p) + s * J.col(r);
+  out.col(r) = c * J.col(r) - s * J.col(p);
+}
+
 }  // namespace
 
 // ------------------------------------------------------------ construction
@@ -121,7 +145,7 @@ void NativeModel::propagate_kinematics(int k, double q, double qd) {
     position += q * z;
     s.motion_subspace << 0, 0, 0, z;
   } else {
-    s.rotation.noalias() = joint_rotation * Eigen::AngleAxisd(q, b.axis).toRotationMatrix();
+    rotate_about_joint_axis(joint_rotation, b.axis, q, s.rotation);
     s.motion_subspace << z, position.cross(z);
   }
   s.position = position;
