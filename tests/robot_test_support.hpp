@@ -189,6 +189,20 @@ inline const std::string kMixedUrdf = chain_urdf(
      UrdfJoint::fixed("flange", "hand", "ee", {"0 0.02 0.16", "0 0 0.3"}),
      UrdfJoint::fixed("tcp_offset", "ee", "tcp", {"0.01 0 0.03", ""})});
 
+// Three revolute joints about negative coordinate axes (−z, −x, −y), the one
+// kind of axis the project's robots and the mixed chain leave out.
+inline const std::string kNegativeAxesUrdf = chain_urdf(
+    "negative_axes", "base",
+    {UrdfJoint::moving("j1", "revolute", "base", "a", {"0.03 -0.02 0.25", "0.1 -0.2 0.3"}, "0 0 -1",
+                       "-2.5 2.5 80 2",
+                       {{"0.02 0.05 0.12", "0.2 0 0.1"}, "2.0", "0.03 0.04 0.02 0.002 0 0.001"}),
+     UrdfJoint::moving("j2", "revolute", "a", "b", {"0.05 0.1 0.2", "0 0.4 -0.2"}, "-1 0 0",
+                       "-2 2 60 2",
+                       {{"0.1 0.02 0.03", "0 0.2 0"}, "1.4", "0.012 0.02 0.018 0 0.001 0"}),
+     UrdfJoint::moving("j3", "continuous", "b", "c", {"0.25 0 0.05", "0.3 0 0.2"}, "0 -1 0", "",
+                       {{"0.04 0.03 0.06", "0 0 0.3"}, "0.7", "0.004 0.006 0.005 0 0 0.0003"}),
+     UrdfJoint::fixed("tool", "c", "ee", {"0.1 0.02 0.08", "0 0.2 0"})});
+
 /// Expects `m` to equal the closed-form `closed` (same M, C, g, and pose, J
 /// and J̇ of the frames base, link1, link2 and ee) to 1e-12 on random states.
 inline void expect_equals_planar_arm(RobotModel& closed, RobotModel& m) {

@@ -26,6 +26,7 @@ namespace {
 
 using test::expect_message;
 using test::kMixedUrdf;
+using test::kNegativeAxesUrdf;
 using test::max_abs;
 using test::random_joint_positions;
 using test::random_vector;
@@ -48,6 +49,8 @@ class EachRobot : public ::testing::TestWithParam<RobotCase> {
  protected:
   std::string path() const {
     if (GetParam().name == "mixed") return write_temp("native_mixed.urdf", kMixedUrdf);
+    if (GetParam().name == "negative_axes")
+      return write_temp("native_negative_axes.urdf", kNegativeAxesUrdf);
     return robot_path(GetParam().name);
   }
   void SetUp() override {
@@ -66,7 +69,8 @@ class EachRobot : public ::testing::TestWithParam<RobotCase> {
 
 INSTANTIATE_TEST_SUITE_P(Robots, EachRobot,
                          ::testing::Values(RobotCase{"iiwa14", 7}, RobotCase{"panda", 7},
-                                           RobotCase{"planar2r", 2}, RobotCase{"mixed", 3}),
+                                           RobotCase{"planar2r", 2}, RobotCase{"mixed", 3},
+                                           RobotCase{"negative_axes", 3}),
                          [](const auto& info) { return info.param.name; });
 
 TEST_P(EachRobot, HasTheJointsAndFramesOfTheKdlModel) {
