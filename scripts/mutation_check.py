@@ -182,6 +182,13 @@ MUTATIONS = [
         "  if (false) rank = 0;",
         "hierarchy: a task with tr K_i < ε² keeps an eigenvalue computed a few ulps above the cut",
     ),
+    Mutation(
+        "native_axis_sign_dropped",
+        "src/model/native_model.cpp",
+        "s = u(a) * std::sin(q);",
+        "s = std::sin(q);",
+        "native model: a joint about −e_a turned as if about +e_a",
+    ),
 ]
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
