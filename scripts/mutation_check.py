@@ -144,7 +144,7 @@ MUTATIONS = [
         "damped_filter_undamped",
         "src/math/damped_gram_inverse.cpp",
         "return 1.0 / (mu + l2 * (1.0 - mu / e2));",
-        "return 1.0 / mu;",
+        "return 1.0 / (mu + 0.0 * l2);",  # l2 still read: builds with -Werror too
         "damped inverse: no damping inside the band (1/μ)",
     ),
     Mutation(
