@@ -73,7 +73,7 @@ MUTATIONS = [
         "pinv_derivative_drops_term",
         "src/math/truncated_pinv.cpp",
         "      W_(j, i) += (sj * g(j, i) + si * g(i, j)) / ((si * si - sj * sj) * si);",
-        "",
+        "      static_cast<void>(sj);",  # sj still read: builds with -Werror too
         "d(B⁺_ε): the v_j u_iᵀ (discarded right singular vectors) term dropped",
     ),
     Mutation(
