@@ -62,12 +62,12 @@ int coordinate_axis(const Eigen::Vector3d& u) {
   return -1;
 }
 
-// J R_u(q) for a unit axis u. About ±e_a (most URDF joints) R_u(q) turns only
-// the two columns of J other than a, in their plane: 12 products, where the
-// general path forms R_u(q) from Rodrigues' formula and a 3 × 3 product.
-void rotate_about_joint_axis(const Eigen::Matrix3d& J, const Eigen::Vector3d& u, double q,
+// J R_u(q) for a unit axis u, a = coordinate_axis(u). About ±e_a (most URDF
+// joints) R_u(q) turns only the two columns of J other than a, in their plane:
+// 12 products, where the general path forms R_u(q) from Rodrigues' formula and
+// a 3 × 3 product.
+void rotate_about_joint_axis(const Eigen::Matrix3d& J, const Eigen::Vector3d& u, int a, double q,
                              Eigen::Matrix3d& out) {
-  const int a = coordinate_axis(u);
   if (a < 0) {
     out.noalias() = J * Eigen::AngleAxisd(q, u).toRotationMatrix();
     return;
@@ -94,7 +94,10 @@ NativeModel::NativeModel(Description d)
       bodies_(std::move(d.bodies)),
       state_(bodies_.size()) {
   effective_.reserve(bodies_.size());
-  for (const Body& b : bodies_) effective_.push_back(nominal_inertia(b));
+  for (const Body& b : bodies_) {
+    effective_.push_back(nominal_inertia(b));
+    axis_index_.push_back(coordinate_axis(b.axis));
+  }
   // native frame i is links_[i] (base first), as in KdlModel
   for (const std::string& link : links_) add_native_frame(link);
   for (const FixedFrame& f : fixed_frames_) add_frame(f.name, f.parent, f.offset);
@@ -139,13 +142,16 @@ void NativeModel::propagate_kinematics(int k, double q, double qd) {
   const Eigen::Matrix3d joint_rotation = parent_rotation * b.tree.linear();
   Eigen::Vector3d position = parent_position;
   position.noalias() += parent_rotation * b.tree.translation();
-  const Eigen::Vector3d z = joint_rotation * b.axis;
+  // the joint axis in the world: ± a column of the joint frame's rotation for ±e_a
+  const int a = axis_index_[k];
+  const Eigen::Vector3d z = a < 0 ? Eigen::Vector3d(joint_rotation * b.axis)
+                                  : Eigen::Vector3d(b.axis(a) * joint_rotation.col(a));
   if (b.prismatic) {
     s.rotation = joint_rotation;
     position += q * z;
     s.motion_subspace << 0, 0, 0, z;
   } else {
-    rotate_about_joint_axis(joint_rotation, b.axis, q, s.rotation);
+    rotate_about_joint_axis(joint_rotation, b.axis, a, q, s.rotation);
     s.motion_subspace << z, position.cross(z);
   }
   s.position = position;

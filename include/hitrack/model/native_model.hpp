@@ -203,6 +203,7 @@ class NativeModel final : public RobotModel {
   std::vector<LinkFrame> link_frames_;    // same size as links_
   std::vector<FixedFrame> fixed_frames_;  // off-chain links
   std::vector<Body> bodies_;              // n
+  std::vector<int> axis_index_;  // n: a where a body's axis is ±e_a, −1 for another axis
 
   // the inertias compute_dynamics() uses: bodies_' own, except body
   // payload_body_ (if ≥ 0), which carries the payload; body frames
