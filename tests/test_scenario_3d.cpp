@@ -67,7 +67,9 @@ TEST(Scenario3d, Fig6LoadsWithItsTasksGatesAndMetrics) {
 }
 
 TEST(Scenario3d, ErrorsNameTheKeyAndTheExpectation) {
-  const std::string base = fig6_text();
+  // q_d over 0.1 s instead of 10.5: a document with one bad key otherwise
+  // runs the whole inverse kinematics before the loader reaches the key
+  const std::string base = replaced(fig6_text(), "duration: 10.5", "duration: 0.1");
   expect_error(replaced(base, "path: ee_path\n      frame", "path: ee_pth\n      frame"),
                "trajectories.qd.ik.path", "unknown frame trajectory 'ee_pth'");
   expect_error(replaced(base, "seed: [0.0, 0.67, 0.0, -1.46, 0.0, 1.0, 0.0]", "seed: [0.0, 0.67]"),
