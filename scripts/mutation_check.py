@@ -189,6 +189,20 @@ MUTATIONS = [
         "s = std::sin(q);",
         "native model: a joint about −e_a turned as if about +e_a",
     ),
+    Mutation(
+        "rank_one_law_drops_h_dot",
+        "src/control/tracking_law.cpp",
+        "L.p_dot += hx * g_dot + hx_dot * g;",
+        "L.p_dot += hx * g_dot;",
+        "law: a rank-one task's d(J̄_i⁺) x without its g ḣᵀ x term",
+    ),
+    Mutation(
+        "rank_one_factor_disagrees",
+        "src/control/hierarchy_kernel.hpp",
+        "factor(2) = Kpd_a;",
+        "factor(2) = 0.5 * Kpd_a;",
+        "hierarchy: a rank-one task's ḣ no longer that of its d(J̄_i⁺) block",
+    ),
 ]
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

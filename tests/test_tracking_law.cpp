@@ -237,6 +237,80 @@ TEST(TrackingLaw, AgreesWithTheDenseTranscriptionWithFeedbackBounds) {
   EXPECT_GT(free, 20);
 }
 
+// A task left with one DoF comes from the hierarchy in outer-product form too
+// (StackDecomposition::rank_one), and the law reads that form instead of the
+// task's blocks. The stacks leave one DoF to a task of 7, 6, 3 or 2 rows; both
+// laws, fixed D′ and D′ = cΛ, feedback bounds that bind, ones that do not, and
+// none. The law agrees with the dense transcription, which reads the blocks,
+// and with itself on the same decomposition with the flags cleared. Half the
+// stacks that end on a task over all joints end on the joint task (J_i = E,
+// J̇_i = 0), which the hierarchy flags (StackDecomposition::joint_space).
+TEST(TrackingLaw, ARankOneTaskInOuterProductFormAgreesWithTheDenseTranscription) {
+  std::mt19937 rng(34);
+  const std::vector<std::pair<int, std::vector<int>>> stacks = {
+      {7, {3, 3, 7}}, {7, {6, 7}}, {7, {6, 2, 4}}, {6, {3, 2, 6}}, {6, {2, 3, 3}}};
+  int rank_one = 0, saturated = 0, joint_tasks = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const auto& [n, dims] = stacks[trial % stacks.size()];
+    const StackLayout layout(dims);
+    LawCase c = random_case(rng, n, layout.total);
+    c.err *= 10.0;
+    // every other trial a last task over all joints is the joint task x = q
+    const int last = layout.count() - 1, o_last = layout.offsets[last];
+    const bool joint_task = dims[last] == n && trial % 2 == 0;
+    if (joint_task) {
+      c.J.middleRows(o_last, n).setIdentity();
+      c.Jdot.middleRows(o_last, n).setZero();
+    }
+    std::vector<LawGains> gains = random_gains(rng, layout);
+    Hierarchy h(n, layout, 0.05);
+    ASSERT_TRUE(h.compute(c.M, c.Mdot, c.J, c.Jdot));
+    StackDecomposition d = h.result();
+    for (int i = 0; i < layout.count(); ++i)
+      EXPECT_EQ(d.joint_space[i] != 0, joint_task && i == last) << "trial " << trial;
+    joint_tasks += joint_task;
+    // the task the ranks above leave one DoF to, unless truncation took more
+    // of them (a random task of rank below m_i at ε = 0.05)
+    int above = 0;
+    for (int i = 0; i < layout.count(); ++i) {
+      const bool one_dof_left = above == n - 1 && dims[i] > 1 && d.ranks[i] == 1;
+      above += d.ranks[i];
+      EXPECT_EQ(d.rank_one[i] != 0, one_dof_left) << "trial " << trial << ", task " << i;
+      if (!d.rank_one[i]) continue;
+      ++rank_one;
+      if (trial % 3 == 0) continue;  // no bound
+      const int o = layout.offsets[i], mi = layout.dims[i];
+      const double norm =
+          (gains[i].stiffness * d.Pi.block(o, o, mi, mi) * c.err.segment(o, mi)).norm();
+      const bool bind = trial % 3 == 1;
+      gains[i].max_feedback_velocity = bind ? 0.3 * norm : 3.0 * norm;
+      saturated += bind;
+    }
+    Eigen::MatrixXd T, T_dot;
+    form_transformation(layout, c.J, c.Jdot, d, T, T_dot);
+    // the same decomposition without the outer-product form, and without
+    // the joint-task flags as well: the law reads the blocks and J, J̇
+    StackDecomposition blocks_only = d;
+    std::fill(blocks_only.rank_one.begin(), blocks_only.rank_one.end(), 0);
+    StackDecomposition no_flags = blocks_only;
+    std::fill(no_flags.joint_space.begin(), no_flags.joint_space.end(), 0);
+    for (ControlLaw kind : {ControlLaw::Decoupled, ControlLaw::Feedforward}) {
+      const std::string where = std::string(to_string(kind)) + ", trial " + std::to_string(trial);
+      TrackingLaw law(n, layout, gains, kind);
+      const Evaluated e = evaluate(law, d, c);
+      expect_agree(e, dense_law(c, layout, d, T, T_dot, gains, kind), where);
+      for (const StackDecomposition* other : {&blocks_only, &no_flags}) {
+        const Evaluated dense = evaluate(law, *other, c);
+        EXPECT_LE(max_abs(e.tau - dense.tau), 1e-11 * std::max(1.0, max_abs(dense.tau))) << where;
+        EXPECT_LE(max_abs(e.v_r - dense.v_r), 1e-11 * std::max(1.0, max_abs(dense.v_r))) << where;
+      }
+    }
+  }
+  EXPECT_GE(rank_one, 25);
+  EXPECT_GE(saturated, 8);
+  EXPECT_GE(joint_tasks, 6);
+}
+
 // The [13] baseline hands the law J̄⁻¹ with T = J J̄⁻¹ in full: the law's
 // forward substitution reads only the blocks below the diagonal, which are all
 // there is (J_i J̄⁻¹_j = 0 for j > i, J_i J̄⁻¹_i = E).

@@ -243,7 +243,9 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
   };
   for (int i = 0; i < r; ++i) {
     const int o = layout_.offsets[i], mi = layout_.dims[i];
-    if (mi == n && J.middleRows(o, mi).isIdentity(0.0) && Jdot.middleRows(o, mi).isZero(0.0)) {
+    out.joint_space[i] =
+        mi == n && J.middleRows(o, mi).isIdentity(0.0) && Jdot.middleRows(o, mi).isZero(0.0);
+    if (out.joint_space[i]) {
       finish_run(o);
       JR_.middleRows(o, mi) = Rinv_;
       JRdot_.middleRows(o, mi) = Rinv_dot_;
@@ -266,6 +268,7 @@ bool HierarchyKernel<N>::compute(const Eigen::Ref<const Eigen::MatrixXd>& M,
     const int o = layout_.offsets[i], mi = layout_.dims[i];
     const auto Ji = J.middleRows(o, mi);
     basis_rank_[i] = 0;
+    out.rank_one[i] = 0;  // set by decompose_one_dof() alone
     // Proposition 3 (the tasks above use up every DoF: Q_{i−1} = 0) and an
     // exactly zero Jacobian (a gated-off chart) both give J̄_i = J̄_i⁺ = 0.
     if (out.total_rank >= n || Ji.isZero(0.0)) {
@@ -621,23 +624,32 @@ void HierarchyKernel<N>::decompose_one_dof(int i, int& free, StackDecomposition&
   Pi_dot.noalias() = nu * (a / lambda).transpose();
   Pi_dot.noalias() += (a / lambda) * nu.transpose();
 
-  // W = Y_i K_i⁺ = z aᵀ/λ, Ẇ = Ẏ_i K_i⁺ + Y_i d(K_i⁺) = (Ẏ_i a) aᵀ/λ² + z (d(K_i⁺) a)ᵀ;
-  // J̄_i⁺ = R⁻¹ W, d(J̄_i⁺) = d(R⁻¹) W + R⁻¹ Ẇ (2)
-  const VecM a_l = a / lambda, a_ll = a_l / lambda;
-  auto Yda = one_dof_.col(0), Rz = one_dof_.col(1), Rdz = one_dof_.col(2), RYda = one_dof_.col(3);
-  Yda.noalias() = Yd * a;
+  // W = Y_i K_i⁺ = z aᵀ/λ, Ẇ = Ẏ_i K_i⁺ + Y_i d(K_i⁺) = (Ẏ_i a/λ) aᵀ/λ + z (d(K_i⁺) a)ᵀ;
+  // J̄_i⁺ = R⁻¹ W = g aᵀ/λ and d(J̄_i⁺) = d(R⁻¹) W + R⁻¹ Ẇ = ġ aᵀ/λ + g (d(K_i⁺) a)ᵀ (2)
+  // with g = R⁻¹z, ġ = d(R⁻¹)z + R⁻¹ Ẏ_i a/λ, kept with u, h = a/λ, ḣ = d(K_i⁺) a
+  // and ν as the task's outer-product form (StackDecomposition::rank_one)
+  const VecM a_l = a / lambda;
+  auto Yda_l = one_dof_.col(0);
+  Yda_l.noalias() = Yd * a_l;
   W.noalias() = z * a_l.transpose();
-  Wd.noalias() = Yda * a_ll.transpose();
+  Wd.noalias() = Yda_l * a_l.transpose();
   Wd.noalias() += z * Kpd_a.transpose();
-  Rz.noalias() = Rinv_ * z;
-  Rdz.noalias() = Rinv_dot_ * z;
-  RYda.noalias() = Rinv_ * Yda;
+  Eigen::Map<VecN> g(out.rank_one_joint.col(2 * i).data(), n),
+      g_dot(out.rank_one_joint.col(2 * i + 1).data(), n);
+  g.noalias() = Rinv_ * z;
+  g_dot.noalias() = Rinv_dot_ * z;
+  g_dot.noalias() += Rinv_ * Yda_l;
   auto pinv = jbar_pinv.template block<N, Mi>(0, o, n, mi);
   auto pinv_dot = jbar_pinv_dot.template block<N, Mi>(0, o, n, mi);
-  pinv.noalias() = Rz * a_l.transpose();
-  pinv_dot.noalias() = Rdz * a_l.transpose();
-  pinv_dot.noalias() += RYda * a_ll.transpose();
-  pinv_dot.noalias() += Rz * Kpd_a.transpose();
+  pinv.noalias() = g * a_l.transpose();
+  pinv_dot.noalias() = g_dot * a_l.transpose();
+  pinv_dot.noalias() += g * Kpd_a.transpose();
+  out.rank_one[i] = 1;
+  auto factor = [&](int c) { return out.rank_one_task.col(c).template segment<Mi>(o, mi); };
+  factor(0) = u;
+  factor(1) = a_l;
+  factor(2) = Kpd_a;
+  factor(3) = nu;
 
   // (6): with the ranks adding up to n, Q_i = Q̇_i = 0 (Proposition 3);
   // otherwise (the ranks above fell short of n − 1) S = Y_i u/√λ = z

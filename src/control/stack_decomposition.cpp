@@ -15,6 +15,10 @@ void StackDecomposition::resize(int m, int n, int tasks) {
   smallest_retained.assign(tasks, std::numeric_limits<double>::infinity());
   largest_discarded.assign(tasks, 0.0);
   total_rank = 0;
+  rank_one.assign(tasks, 0);
+  rank_one_joint.setZero(n, 2 * tasks);
+  rank_one_task.setZero(m, 4);
+  joint_space.assign(tasks, 0);
 }
 
 StackLayout::StackLayout(std::vector<int> d) : dims(std::move(d)) {

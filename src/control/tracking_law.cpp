@@ -74,11 +74,43 @@ struct TrackingLaw::Pass {
   const Eigen::Map<const MatNN> M, C;
   const Eigen::Map<const MatXN> J, Jdot, jbar;
   const Eigen::Map<const MatNX> Jp, Jp_dot;
+  /// Task i is in rank-one form (a decomposition that never sets the flags may
+  /// leave them unsized).
+  bool rank_one(int i) const {
+    return static_cast<int>(d.rank_one.size()) > i && d.rank_one[i] != 0;
+  }
+  /// J_i = E and J̇_i = 0 this step (StackDecomposition::joint_space), likewise.
+  bool joint_space(int i) const {
+    return static_cast<int>(d.joint_space.size()) > i && d.joint_space[i] != 0;
+  }
+
   // Accumulated over the tasks done so far: u = Σ J̄_j⁺ w_j,
   // u2 = Σ (d(J̄_j⁺) w_j + J̄_j⁺ ẇ_j), y = J̄⁺ v̇_r, p = J̄⁺ x, p_dot = d(J̄⁺) x
   // (x = v for (20), v_r for (22)); h, k scratch.
   Eigen::Map<VecN> u, u2, y, p, p_dot, h, k;
 };
+
+// Block i of w = T⁻¹ ẋ_d and ẇ = T⁻¹(ẍ_d − Ṫ w) by forward substitution (15):
+// T_ij = J_i J̄_j⁺ and Ṫ_ij = J̇_i J̄_j⁺ + J_i d(J̄_j⁺) for j < i, T_ii = E, so
+// w_i = ẋ_d,i − J_i u and ẇ_i = ẍ_d,i − J̇_i u − J_i u2 with the accumulated
+// u, u2 (Pass); for a task with J_i = E, J̇_i = 0 (the joint task) without products.
+template <int N, int Mi>
+void TrackingLaw::substitute(Pass<N>& L, int i, const LawInputs& in) {
+  const int o = layout_.offsets[i], mi = layout_.dims[i], n = L.n;
+  auto w = w_.template segment<Mi>(o, mi), wd = wdot_.template segment<Mi>(o, mi);
+  w = in.xd_d->template segment<Mi>(o, mi);
+  wd = in.xdd_d->template segment<Mi>(o, mi);
+  if (L.joint_space(i)) {  // m_i = n
+    w -= L.u.template head<Mi>(mi);
+    wd -= L.u2.template head<Mi>(mi);
+    return;
+  }
+  const auto Ji = L.J.template block<Mi, N>(o, 0, mi, n);
+  const auto Jdi = L.Jdot.template block<Mi, N>(o, 0, mi, n);
+  w.noalias() -= Ji * L.u;
+  wd.noalias() -= Jdi * L.u;
+  wd.noalias() -= Ji * L.u2;
+}
 
 template <int N, int Mi>
 void TrackingLaw::task_terms(Pass<N>& L, int i, const LawInputs& in, const LawOutputs& out) {
@@ -91,8 +123,7 @@ void TrackingLaw::task_terms(Pass<N>& L, int i, const LawInputs& in, const LawOu
     f.setZero();
     return;
   }
-  const auto Ji = L.J.template block<Mi, N>(o, 0, mi, n);
-  const auto Jdi = L.Jdot.template block<Mi, N>(o, 0, mi, n);
+  if (L.rank_one(i)) return rank_one_terms<N, Mi>(L, i, in, out);
   const auto Jpi = L.Jp.template block<N, Mi>(0, o, n, mi);
   const auto Jpdi = L.Jp_dot.template block<N, Mi>(0, o, n, mi);
   const auto Pi = L.d.Pi.template block<Mi, Mi>(o, o, mi, mi);
@@ -102,13 +133,7 @@ void TrackingLaw::task_terms(Pass<N>& L, int i, const LawInputs& in, const LawOu
   auto w = seg(w_), wd = seg(wdot_), e = seg(xtilde_dot_), vrd = seg(vr_dot_);
   auto a = seg(a_), b = seg(b_);
 
-  // Block i of w = T⁻¹ ẋ_d and ẇ = T⁻¹(ẍ_d − Ṫ w) by forward substitution (15):
-  // T_ij = J_i J̄_j⁺ and Ṫ_ij = J̇_i J̄_j⁺ + J_i d(J̄_j⁺) for j < i, T_ii = E.
-  w = in.xd_d->template segment<Mi>(o, mi);
-  w.noalias() -= Ji * L.u;
-  wd = in.xdd_d->template segment<Mi>(o, mi);
-  wd.noalias() -= Jdi * L.u;
-  wd.noalias() -= Ji * L.u2;
+  substitute<N, Mi>(L, i, in);
   L.u.noalias() += Jpi * w;
   L.u2.noalias() += Jpdi * w;
   L.u2.noalias() += Jpi * wd;
@@ -179,6 +204,89 @@ void TrackingLaw::task_terms(Pass<N>& L, int i, const LawInputs& in, const LawOu
     b.noalias() = Dp_fixed_.template block<Mi, Mi>(o, o, mi, mi) * a;
   }
   f.noalias() -= Pi * b;
+}
+
+// task_terms() for J̄_i⁺ = g hᵀ, d(J̄_i⁺) = ġ hᵀ + g ḣᵀ, Π_i = u uᵀ and
+// Π̇_i = ν hᵀ + h νᵀ: each product with one of them is a dot product and a
+// scaled vector. What stays a matrix-vector product: J_i, J̇_i with the
+// accumulated n-vectors, K′_i u, and M, C (and D′_i u) in the force terms.
+// K′_i is symmetric (TrackingController checks it), so uᵀK′_i y = (K′_i u)·y.
+template <int N, int Mi>
+void TrackingLaw::rank_one_terms(Pass<N>& L, int i, const LawInputs& in, const LawOutputs& out) {
+  using VecN = typename Pass<N>::VecN;
+  const int o = layout_.offsets[i], mi = layout_.dims[i], n = L.n;
+  auto seg = [&](Eigen::VectorXd& x) { return x.template segment<Mi>(o, mi); };
+  auto v = seg(*out.v), v_r = seg(*out.v_r), s = seg(*out.s), f = seg(f_);
+  const auto Kp = Kp_.template block<Mi, Mi>(o, o, mi, mi);
+  const auto x_err = in.error->template segment<Mi>(o, mi);
+  auto w = seg(w_), wd = seg(wdot_), e = seg(xtilde_dot_), vrd = seg(vr_dot_);
+  auto Ku = seg(a_), b = seg(b_);
+  const Eigen::Map<const VecN> g(L.d.rank_one_joint.col(2 * i).data(), n),
+      g_dot(L.d.rank_one_joint.col(2 * i + 1).data(), n);
+  auto factor = [&](int c) { return L.d.rank_one_task.col(c).template segment<Mi>(o, mi); };
+  const auto u = factor(0), h = factor(1), h_dot = factor(2), nu = factor(3);
+
+  // w_i and ẇ_i (15), then J̄_i⁺ w_i and d(J̄_i⁺) w_i + J̄_i⁺ ẇ_i accumulated
+  substitute<N, Mi>(L, i, in);
+  const double hw = h.dot(w);
+  L.u += hw * g;
+  L.u2 += hw * g_dot;
+  L.u2 += (h_dot.dot(w) + h.dot(wd)) * g;
+
+  // k = K′_i Π_i x̃_i = (u·x̃_i) K′_i u, bounded as in task_terms();
+  // v_r,i = Π_i (w_i − k), s_i = v_i − v_r,i
+  const double ux = u.dot(x_err);
+  Ku.noalias() = Kp * u;
+  const double bound = feedback_bound_[i];
+  double scale = 1.0;
+  if (bound < std::numeric_limits<double>::infinity()) {
+    const double norm = std::abs(ux) * Ku.norm();
+    if (norm > bound) scale = bound / norm;
+  }
+  b = w - (scale * ux) * Ku;
+  v_r = u.dot(b) * u;
+  s = v - v_r;
+  // y = d(Π_i x̃_i)/dt = Π̇_i x̃_i + Π_i x̃̇_i; v̇_r,i = Π̇_i b + Π_i (ẇ_i − k̇), of
+  // which Π_i needs only u·(ẇ_i − k̇), k̇ = K′_i y (bounded: σ (E − k̂ k̂ᵀ) K′_i y, k̂ ∥ K′_i u)
+  vrd = x_err.dot(h) * nu + x_err.dot(nu) * h + u.dot(e) * u;
+  double u_wd = u.dot(wd);
+  if (scale < 1.0) {
+    auto k_dot = seg(k_dot_);
+    k_dot.noalias() = Kp * vrd;
+    k_dot -= (Ku.dot(k_dot) / Ku.squaredNorm()) * Ku;
+    u_wd -= scale * u.dot(k_dot);
+  } else {
+    u_wd -= Ku.dot(vrd);
+  }
+  vrd = h.dot(b) * nu + nu.dot(b) * h + u_wd * u;
+  L.y += h.dot(vrd) * g;
+  const double hx = law_ == ControlLaw::Decoupled ? h.dot(v) : h.dot(v_r);
+  const double hx_dot = law_ == ControlLaw::Decoupled ? h_dot.dot(v) : h_dot.dot(v_r);
+  L.p += hx * g;
+  L.p_dot += hx * g_dot + hx_dot * g;
+
+  // the force terms of task_terms(): −Γ_d,i s_i in (20), then −Π_i D′_i Π_i s_i =
+  // −(uᵀ D′_i u)(u·s_i) u, with uᵀ Λ_i u = (gᵀ M g)(h·u)² where D′_i = c Λ_i
+  f.setZero();
+  if (law_ == ControlLaw::Decoupled) {
+    const double hs = h.dot(s);
+    L.h = hs * g;
+    L.k.noalias() = L.C * L.h;
+    L.h = hs * g_dot + h_dot.dot(s) * g;
+    L.k.noalias() += L.M * L.h;
+    f = -g.dot(L.k) * h;
+  }
+  const double c = damping_factor_[i];
+  double uDu;
+  if (c > 0.0) {
+    L.k.noalias() = L.M * g;
+    const double hu = h.dot(u);
+    uDu = c * g.dot(L.k) * hu * hu;
+  } else {
+    b.noalias() = Dp_fixed_.template block<Mi, Mi>(o, o, mi, mi) * u;
+    uDu = u.dot(b);
+  }
+  f -= (uDu * u.dot(s)) * u;
 }
 
 void TrackingLaw::evaluate(const StackDecomposition& d, const LawInputs& in,

@@ -31,8 +31,26 @@ struct StackDecomposition {
   /// comes to the threshold. +inf / 0 where there is none.
   std::vector<double> smallest_retained, largest_discarded;
   int total_rank = 0;  // rank of J̄
+  /// Task i of rank 1 given also as outer products, where rank_one[i] is set
+  /// (the hierarchy sets it for a task with one DoF left: the joint task of
+  /// Fig. 6 and of a pose + posture stack). With n-vectors g, ġ and
+  /// m_i-vectors u (unit), h = u/σ (σ the task's singular value), ḣ and ν:
+  ///   J̄_i⁺ = g hᵀ,  d(J̄_i⁺) = ġ hᵀ + g ḣᵀ,  Π_i = u uᵀ,  Π̇_i = ν hᵀ + h νᵀ.
+  /// The dense blocks above hold the same products, so a law may read either;
+  /// TrackingLaw reads these (dot products where the blocks would cost
+  /// n×m_i and m_i×m_i products). A decomposition that leaves rank_one[i] 0
+  /// leaves the factors of task i unread; one that edits the blocks of a
+  /// task must clear its flag.
+  std::vector<char> rank_one;  // per task, 1 where the factors are this step's
+  /// Per task, 1 where J_i = E and J̇_i = 0 this step (a task over all joints,
+  /// x_i = q), as the hierarchy found them: the law's products with J_i, J̇_i
+  /// are then copies. 0 where not, or not looked at.
+  Eigen::MatrixXd rank_one_joint;  // n×2r: g_i and ġ_i in columns 2i and 2i + 1
+  Eigen::MatrixXd rank_one_task;   // m×4: task i's rows hold u_i, h_i, ḣ_i, ν_i
+  std::vector<char> joint_space;
 
-  /// Zero matrices of the sizes below, ranks 0, smallest_retained +inf.
+  /// Zero matrices of the sizes below, ranks 0, smallest_retained +inf, no
+  /// task in rank-one form.
   /// @param m      stacked task rows.
   /// @param n      joints.
   /// @param tasks  r, the number of tasks.

@@ -14,7 +14,9 @@
 // the n-vectors J̄⁺w, J̄⁺v̇_r, ... accumulated on the way; then Λ v̇_r + Γ x =
 // J̄⁺ᵀ(M(J̄⁺v̇_r + d(J̄⁺)x) + C J̄⁺x) at once. That is O(n² r + n m + Σm_i²) per
 // step (instead of O(n²m + m²) with the blocks formed and T solved).
-// Tasks of rank 0 cost nothing beyond v_i = 0.
+// Tasks of rank 0 cost nothing beyond v_i = 0; a task of rank 1 handed over
+// as outer products (StackDecomposition::rank_one) costs dot products where
+// its blocks would cost n×m_i and m_i×m_i products.
 // Everything is sized at construction; evaluate() allocates nothing.
 
 #include <limits>
@@ -86,6 +88,12 @@ class TrackingLaw final : public StackLaw {
   /// Everything of task i with its dimension Mi fixed at compile time where it can be.
   template <int N, int Mi>
   void task_terms(Pass<N>& pass, int i, const LawInputs& in, const LawOutputs& out);
+  /// Block i of w = T⁻¹ ẋ_d and of ẇ (15), from the n-vectors accumulated so far.
+  template <int N, int Mi>
+  void substitute(Pass<N>& pass, int i, const LawInputs& in);
+  /// The same for a task of rank 1 in outer-product form (StackDecomposition::rank_one).
+  template <int N, int Mi>
+  void rank_one_terms(Pass<N>& pass, int i, const LawInputs& in, const LawOutputs& out);
 
   ControlLaw law_;
   StackLayout layout_;
