@@ -193,7 +193,7 @@ MUTATIONS = [
         "rank_one_law_drops_h_dot",
         "src/control/tracking_law.cpp",
         "L.p_dot += hx * g_dot + hx_dot * g;",
-        "L.p_dot += hx * g_dot;",
+        "L.p_dot += hx * g_dot + 0.0 * hx_dot * g;",
         "law: a rank-one task's d(J̄_i⁺) x without its g ḣᵀ x term",
     ),
     Mutation(
