@@ -197,6 +197,20 @@ MUTATIONS = [
         "law: a rank-one task's d(J̄_i⁺) x without its g ḣᵀ x term",
     ),
     Mutation(
+        "rank_one_law20_gamma_d_sign",
+        "src/control/tracking_law.cpp",
+        "f = -g.dot(L.k) * h;",
+        "f = g.dot(L.k) * h;",
+        "law (20), a rank-one task: the sign of its Γ_d s term flipped",
+    ),
+    Mutation(
+        "rank_one_law_hands_on_g_for_g_dot",
+        "src/control/tracking_law.cpp",
+        "  L.u2 += hw * g_dot;",
+        "  L.u2 += hw * g;",
+        "law, a rank-one task: d(J̄_i⁺) w_i handed to the tasks below with g for ġ",
+    ),
+    Mutation(
         "rank_one_factor_disagrees",
         "src/control/hierarchy_kernel.hpp",
         "factor(2) = Kpd_a;",

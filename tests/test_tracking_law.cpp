@@ -6,6 +6,7 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include "hitrack/baselines/inverse_extended_jacobian.hpp"
 #include "hitrack/control/hierarchy.hpp"
@@ -156,6 +157,19 @@ void expect_agree(const Evaluated& a, const DenseLaw& b, const std::string& wher
                                    << b.tau.transpose();
 }
 
+// Both laws on decomposition d of case c agree with the dense transcription.
+void expect_both_laws_agree(int n, const StackLayout& layout, const std::vector<LawGains>& gains,
+                            const StackDecomposition& d, const LawCase& c,
+                            const std::string& where) {
+  Eigen::MatrixXd T, T_dot;
+  form_transformation(layout, c.J, c.Jdot, d, T, T_dot);
+  for (ControlLaw kind : {ControlLaw::Decoupled, ControlLaw::Feedforward}) {
+    TrackingLaw law(n, layout, gains, kind);
+    expect_agree(evaluate(law, d, c), dense_law(c, layout, d, T, T_dot, gains, kind),
+                 std::string(to_string(kind)) + ", " + where);
+  }
+}
+
 // Stacks with every block size the law compiles (1, 2, 3, 6) and others (4, 5,
 // n), for n = 6 and 7 (compiled) and 3, 9 (run-time n); a repeated task and a
 // stack longer than n give rank-deficient and rank-0 tasks, a zero Jacobian
@@ -180,13 +194,7 @@ TEST(TrackingLaw, AgreesWithTheDenseTranscription) {
       deficient += d.ranks[i] > 0 && d.ranks[i] < dims[i];
       zero += d.ranks[i] == 0;
     }
-    Eigen::MatrixXd T, T_dot;
-    form_transformation(layout, c.J, c.Jdot, d, T, T_dot);
-    for (ControlLaw kind : {ControlLaw::Decoupled, ControlLaw::Feedforward}) {
-      TrackingLaw law(n, layout, gains, kind);
-      expect_agree(evaluate(law, d, c), dense_law(c, layout, d, T, T_dot, gains, kind),
-                   std::string(to_string(kind)) + ", trial " + std::to_string(trial));
-    }
+    expect_both_laws_agree(n, layout, gains, d, c, "trial " + std::to_string(trial));
   }
   EXPECT_GT(deficient, 10);
   EXPECT_GT(zero, 20);
@@ -309,6 +317,51 @@ TEST(TrackingLaw, ARankOneTaskInOuterProductFormAgreesWithTheDenseTranscription)
   EXPECT_GE(rank_one, 25);
   EXPECT_GE(saturated, 8);
   EXPECT_GE(joint_tasks, 6);
+}
+
+// The hierarchy flags only a task with one DoF left, after which every task
+// below is spent, so its share of the forward substitution (15) is never read
+// there. Here a 2-row task of rank 1 (its rows repeated) sits on top of two
+// tasks of full rank, in the outer-product form read off its dense blocks
+// (Π_i = u uᵀ; h = u/σ; g = J̄_i⁺u σ; ν = Π̇_i h/|h|²; ḣ = d(J̄_i⁺)ᵀ g/|g|²,
+// ġ = (d(J̄_i⁺) − g ḣᵀ) h/|h|²): the tasks below read what it hands on.
+TEST(TrackingLaw, ARankOneTaskAboveOthersHandsOnWhatItsBlocksDo) {
+  std::mt19937 rng(35);
+  const int n = 7;
+  const StackLayout layout({2, 3, 7});
+  int checked = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    LawCase c = random_case(rng, n, layout.total);
+    c.J.row(1) = c.J.row(0);
+    c.Jdot.row(1) = c.Jdot.row(0);
+    const std::vector<LawGains> gains = random_gains(rng, layout);
+    Hierarchy h(n, layout, 0.05);
+    ASSERT_TRUE(h.compute(c.M, c.Mdot, c.J, c.Jdot));
+    StackDecomposition d = h.result();
+    ASSERT_EQ(d.ranks[0], 1);
+    ASSERT_EQ(d.ranks[1], 3);
+    ASSERT_EQ(d.rank_one[0], 0);
+    const Eigen::MatrixXd Jp = d.jbar_pinv.leftCols(2), Jpd = d.jbar_pinv_dot.leftCols(2);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> pi(d.Pi.topLeftCorner(2, 2));
+    const Eigen::VectorXd u = pi.eigenvectors().col(1);  // eigenvalue 1
+    const double sigma = d.smallest_retained[0];
+    const Eigen::VectorXd hv = u / sigma, g = Jp * u * sigma;
+    const Eigen::VectorXd nu = d.Pi_dot.topLeftCorner(2, 2) * hv / hv.squaredNorm();
+    const Eigen::VectorXd h_dot = Jpd.transpose() * g / g.squaredNorm();
+    const Eigen::VectorXd g_dot = (Jpd - g * h_dot.transpose()) * hv / hv.squaredNorm();
+    // the form holds to round-off, so the law's inputs are the same
+    ASSERT_LE(max_abs(g * hv.transpose() - Jp), 1e-12 * max_abs(Jp));
+    ASSERT_LE(max_abs(g_dot * hv.transpose() + g * h_dot.transpose() - Jpd), 1e-11 * max_abs(Jpd));
+    ASSERT_LE(max_abs(nu * hv.transpose() + hv * nu.transpose() - d.Pi_dot.topLeftCorner(2, 2)),
+              1e-11 * std::max(1.0, max_abs(d.Pi_dot)));
+    d.rank_one[0] = 1;
+    d.rank_one_joint.col(0) = g;
+    d.rank_one_joint.col(1) = g_dot;
+    d.rank_one_task.block(0, 0, 2, 4) << u, hv, h_dot, nu;
+    expect_both_laws_agree(n, layout, gains, d, c, "trial " + std::to_string(trial));
+    ++checked;
+  }
+  EXPECT_EQ(checked, 10);
 }
 
 // The [13] baseline hands the law J̄⁻¹ with T = J J̄⁻¹ in full: the law's
