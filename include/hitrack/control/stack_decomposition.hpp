@@ -41,12 +41,12 @@ struct StackDecomposition {
   /// n×m_i and m_i×m_i products). A decomposition that leaves rank_one[i] 0
   /// leaves the factors of task i unread; one that edits the blocks of a
   /// task must clear its flag.
-  std::vector<char> rank_one;  // per task, 1 where the factors are this step's
+  std::vector<char> rank_one;      // per task, 1 where the factors are this step's
+  Eigen::MatrixXd rank_one_joint;  // n×2r: g_i and ġ_i in columns 2i and 2i + 1
+  Eigen::MatrixXd rank_one_task;   // m×4: task i's rows hold u_i, h_i, ḣ_i, ν_i
   /// Per task, 1 where J_i = E and J̇_i = 0 this step (a task over all joints,
   /// x_i = q), as the hierarchy found them: the law's products with J_i, J̇_i
   /// are then copies. 0 where not, or not looked at.
-  Eigen::MatrixXd rank_one_joint;  // n×2r: g_i and ġ_i in columns 2i and 2i + 1
-  Eigen::MatrixXd rank_one_task;   // m×4: task i's rows hold u_i, h_i, ḣ_i, ν_i
   std::vector<char> joint_space;
 
   /// Zero matrices of the sizes below, ranks 0, smallest_retained +inf, no
